@@ -1,0 +1,50 @@
+//! What the planner needs of an obstacle or a group, seen from the drone in the follow frame.
+
+use glam::DVec3;
+
+/// The far edge of an obstacle (or group) on one side, seen from the drone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Edge {
+    /// Displacement along that side's axis from the drone's centre to the far
+    /// edge, m (positive toward the side; `f64::INFINITY` when the extent is
+    /// cut by the sensor's range or field of view, i.e. unknown and long).
+    pub offset_m: f64,
+    /// Angle between the travel axis and the ray to that far edge, rad
+    /// (horizontal plane for left/right, vertical plane for over/under).
+    pub alpha_rad: f64,
+}
+
+/// The far edges on the four sides.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideEdges {
+    /// Toward +e_perp.
+    pub left: Edge,
+    /// Toward -e_perp.
+    pub right: Edge,
+    /// Up.
+    pub over: Edge,
+    /// Down.
+    pub under: Edge,
+}
+
+/// One obstacle, or a group of obstacles closer together than the drone can
+/// pass between, as the escape force sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleView {
+    /// Track ids of the members (one for a single obstacle).
+    pub members: Vec<u64>,
+    /// Nearest surface point to the drone's centre, world frame, m.
+    pub nearest_m: DVec3,
+    /// d1: distance from the drone's centre to that point, m.
+    pub d1_m: f64,
+    /// beta1: angle between the travel axis and the direction to that point, rad
+    /// (0 straight ahead, positive to the left).
+    pub beta1_rad: f64,
+    /// a: distance along the travel axis from the drone to the obstacle's near
+    /// face inside the corridor, m (`f64::INFINITY` if it does not enter the corridor).
+    pub a_m: f64,
+    /// Far edges on each side.
+    pub edges: SideEdges,
+    /// Velocity of the obstacle (or the group's fastest member), m/s.
+    pub vel_mps: DVec3,
+}

@@ -1,0 +1,475 @@
+//! `escape`: the paper's escape-force method (Eqs. 1-3), with the readings of
+//! docs/method.md and our braking cap.
+//!
+//! Each cycle: describe the obstacles in the follow frame; keep or release the
+//! escape in force (a view persists across cycles by member-id overlap; it is
+//! released once the obstacle is behind); start a head-on escape when the time
+//! to reach an obstacle in the corridor falls to the time the side-step needs;
+//! add the sideways and abeam cases for the other obstacles and the emergency
+//! repulsion inside d0; gate the attraction on the axes the escape uses; cap the
+//! closing speed along the travel axis when a side-step cannot finish in time.
+
+mod cases;
+mod side;
+mod timing;
+
+pub use cases::{abeam_mps, head_on_mps, sideways_mps};
+pub use side::{
+    choose_side, edge_of, is_horizontal, side_dir, side_option, side_speed, SideOption,
+};
+pub use timing::{side_step_time_s, speed_cap_mps, stop_speed_mps};
+
+use glam::DVec3;
+use serde::Deserialize;
+
+use super::attraction::{attraction, AttractionGains, Gates};
+use super::registry::PlannerContext;
+use super::relative::RelativeState;
+use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
+use super::supervisor::{Law, LawOutput, Supervised};
+use super::views::obstacle_views;
+use super::{EscapeCase, Forces, PlanInput, Side, Status};
+use crate::follow::FollowFrame;
+use crate::perception::ObstacleView;
+use crate::planner::num::{below, positive};
+
+/// When a head-on escape starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActivationRule {
+    /// Once the time to reach the obstacle falls to the side-step time with the
+    /// acceleration to V_s, plus `activation_margin_s` (our correction).
+    #[default]
+    Timed,
+    /// The paper's literal `d1 <= a_m V_o / V_m` (`a_m` = L at activation).
+    Paper,
+}
+
+/// The constants of `escape` (the scenario's `[planner.escape]` table).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EscapeParams {
+    /// Eq. 1 (`[planner.escape.attraction]`).
+    pub attraction: AttractionGains,
+    /// Eq. 2, the emergency repulsion inside d0 (`[planner.escape.repulsion]`).
+    pub repulsion: RepulsionParams,
+    /// c9: distance constant of the head-on case, 1/m.
+    pub c9_per_m: f64,
+    /// How much farther than `d0 + r_drone` beyond the far edge the virtual goal lies, m
+    /// (keeps the drone off the boundary of the emergency repulsion).
+    pub goal_margin_m: f64,
+    /// When a head-on escape starts.
+    pub activation: ActivationRule,
+    /// Added to the side-step time before activation (vehicle and setpoint lag), s.
+    pub activation_margin_s: f64,
+    /// k7: the largest force of the sideways case, m/s.
+    pub k7_mps: f64,
+    /// c10: distance constant of the sideways case, 1/m.
+    pub c10_per_m: f64,
+    /// k9: the gain of the abeam case, m/s.
+    pub k9_mps: f64,
+    /// k8: the extra share of the abeam case for a fast-closing obstacle, dimensionless.
+    pub k8: f64,
+    /// c11: closing-speed constant of the abeam case, s/m.
+    pub c11_s_per_m: f64,
+    /// c12: distance constant of the abeam case, 1/m.
+    pub c12_per_m: f64,
+    /// Cap the closing speed along the travel axis when a side-step cannot finish (our addition).
+    pub braking: bool,
+    /// The share of `max_accel_mps2` the braking cap counts on, dimensionless.
+    pub brake_accel_fraction: f64,
+    /// Reaction time the braking cap allows for (vehicle and setpoint lag), s.
+    pub brake_lag_s: f64,
+    /// How long an escape is remembered while its obstacle is out of sight, s.
+    pub forget_after_s: f64,
+}
+
+impl Default for EscapeParams {
+    /// See docs/method.md for where each value comes from.
+    fn default() -> Self {
+        EscapeParams {
+            attraction: AttractionGains::default(),
+            repulsion: RepulsionParams::default(),
+            c9_per_m: 0.5,
+            goal_margin_m: 0.1,
+            activation: ActivationRule::Timed,
+            activation_margin_s: 1.0,
+            k7_mps: 2.0,
+            c10_per_m: 1.0,
+            k9_mps: 2.0,
+            k8: 1.0,
+            c11_s_per_m: 0.5,
+            c12_per_m: 2.0,
+            braking: true,
+            brake_accel_fraction: 0.6,
+            brake_lag_s: 0.5,
+            forget_after_s: 1.0,
+        }
+    }
+}
+
+/// The escape in force.
+#[derive(Debug, Clone, PartialEq)]
+struct ActiveEscape {
+    /// Member track ids of the obstacle (group) it is for.
+    members: Vec<u64>,
+    /// The side it takes, kept until the obstacle is passed.
+    side: Side,
+    /// When the obstacle was last seen, s.
+    last_seen_t_s: f64,
+}
+
+/// An obstacle view with what the law needs of it this cycle.
+#[derive(Debug, Clone)]
+struct Seen<'a> {
+    view: &'a ObstacleView,
+    /// Nearest point minus drone, follow frame (along, left, up), m.
+    rel_m: DVec3,
+    /// Clearance from the collision sphere, m.
+    clear_m: f64,
+    /// Closing speed along the travel axis (relative velocity), m/s.
+    closing_par_mps: f64,
+    /// Closing speed toward the nearest point, m/s.
+    closing_mps: f64,
+    /// The obstacle's velocity along the travel axis, m/s.
+    obstacle_par_mps: f64,
+}
+
+impl<'a> Seen<'a> {
+    /// `None` for a view with non-finite essentials (it is ignored).
+    fn new(
+        view: &'a ObstacleView,
+        pos_m: DVec3,
+        vel_mps: DVec3,
+        frame: &FollowFrame,
+        radius_m: f64,
+    ) -> Option<Self> {
+        if !view.nearest_m.is_finite() || !view.d1_m.is_finite() || view.a_m.is_nan() {
+            return None;
+        }
+        let obs_vel = if view.vel_mps.is_finite() {
+            view.vel_mps
+        } else {
+            DVec3::ZERO
+        };
+        let rel_world = view.nearest_m - pos_m;
+        let toward = away_unit(view.nearest_m, pos_m, frame.e_par);
+        Some(Seen {
+            view,
+            rel_m: frame.to_frame(rel_world),
+            clear_m: view.d1_m - radius_m,
+            closing_par_mps: closing_speed_mps(vel_mps, obs_vel, frame.e_par),
+            closing_mps: closing_speed_mps(vel_mps, obs_vel, toward),
+            obstacle_par_mps: obs_vel.dot(frame.e_par),
+        })
+    }
+
+    /// Whether the obstacle is in the corridor (`a` = 0 when the drone is already
+    /// level with a part of it inside the corridor).
+    fn in_corridor(&self) -> bool {
+        self.view.a_m.is_finite() && self.view.a_m >= 0.0
+    }
+
+    /// Whether a part of the obstacle lies in the corridor ahead of the drone.
+    fn ahead_in_corridor(&self) -> bool {
+        self.view.a_m.is_finite() && self.view.a_m > 0.0
+    }
+
+    /// Time until the drone's sphere reaches the near face along the travel axis, s.
+    fn time_to_reach_s(&self, radius_m: f64) -> f64 {
+        if !self.ahead_in_corridor() || !positive(self.closing_par_mps) {
+            return f64::INFINITY;
+        }
+        (self.view.a_m - radius_m).max(0.0) / self.closing_par_mps
+    }
+
+    /// The side away from the obstacle on the axis where it lies most (perp or z),
+    /// and the distance of its nearest point from the travel axis, m.
+    fn away_side(&self) -> (Side, f64) {
+        let (l, u) = (self.rel_m.y, self.rel_m.z);
+        let off = l.hypot(u);
+        let side = if l.abs() >= u.abs() {
+            if l > 0.0 {
+                Side::Right
+            } else if l < 0.0 {
+                Side::Left
+            } else {
+                Side::None
+            }
+        } else if u > 0.0 {
+            Side::Under
+        } else {
+            Side::Over
+        };
+        (side, off)
+    }
+}
+
+/// Whether two member lists share an id.
+fn overlaps(a: &[u64], b: &[u64]) -> bool {
+    a.iter().any(|x| b.contains(x))
+}
+
+/// The control law of `escape`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EscapeLaw {
+    params: EscapeParams,
+    active: Option<ActiveEscape>,
+}
+
+impl EscapeLaw {
+    /// The law with the constants `params`.
+    pub fn new(params: EscapeParams) -> Self {
+        EscapeLaw {
+            params,
+            active: None,
+        }
+    }
+
+    /// The side of the escape in force, if any.
+    pub fn active_side(&self) -> Option<Side> {
+        self.active.as_ref().map(|a| a.side)
+    }
+
+    /// Keeps or releases the escape in force; returns the index of its view in `seen`.
+    fn update_active(&mut self, t_s: f64, seen: &[Seen<'_>], reach_m: f64) -> Option<usize> {
+        let act = self.active.as_mut()?;
+        match seen
+            .iter()
+            .position(|s| overlaps(&s.view.members, &act.members))
+        {
+            Some(i) if seen[i].rel_m.x <= -reach_m => {
+                // Passed: its nearest point is d0 + r behind the drone.
+                self.active = None;
+                None
+            }
+            Some(i) => {
+                act.members.clone_from(&seen[i].view.members);
+                act.last_seen_t_s = t_s;
+                Some(i)
+            }
+            None => {
+                if !below(t_s - act.last_seen_t_s, self.params.forget_after_s) {
+                    self.active = None;
+                }
+                None
+            }
+        }
+    }
+}
+
+impl Law for EscapeLaw {
+    fn name(&self) -> &'static str {
+        "escape"
+    }
+
+    fn reset(&mut self) {
+        self.active = None;
+    }
+
+    fn step(
+        &mut self,
+        ctx: &PlannerContext,
+        input: &PlanInput<'_>,
+        rel: &RelativeState,
+    ) -> LawOutput {
+        let p = self.params;
+        let lim = &ctx.limits;
+        let (r, d0) = (lim.radius_m, lim.clearance_m);
+        let reach = r + d0;
+        let pos = input.vehicle.pos_m;
+        let vel = input.vehicle.vel_mps;
+        let frame = rel.frame;
+        let views = obstacle_views(input.obstacles, pos, &frame, lim);
+        let seen: Vec<Seen<'_>> = views
+            .iter()
+            .filter_map(|v| Seen::new(v, pos, vel, &frame, r))
+            .collect();
+
+        // 1. The escape in force: keep it or release it.
+        let mut active_idx = self.update_active(input.t_s, &seen, reach);
+
+        // 2. A head-on escape whose time has come (the nearest in time).
+        let active_t = active_idx.map_or(f64::INFINITY, |i| seen[i].time_to_reach_s(r));
+        let mut due: Option<(usize, Side, f64)> = None;
+        let mut no_side_stop: Vec<usize> = Vec::new();
+        for (i, s) in seen.iter().enumerate() {
+            if Some(i) == active_idx || !s.ahead_in_corridor() || !positive(s.closing_par_mps) {
+                continue;
+            }
+            let t_reach = s.time_to_reach_s(r);
+            let Some(opt) = choose_side(&s.view.edges, pos.z, lim, p.goal_margin_m) else {
+                no_side_stop.push(i);
+                continue;
+            };
+            let is_due = match p.activation {
+                ActivationRule::Timed => t_reach <= opt.time_s + p.activation_margin_s,
+                ActivationRule::Paper => {
+                    lim.sideways_speed_mps > 0.0
+                        && s.view.d1_m <= opt.dist_m * s.closing_par_mps / lim.sideways_speed_mps
+                }
+            };
+            if is_due && t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
+                due = Some((i, opt.side, t_reach));
+            }
+        }
+        if let Some((i, side, _)) = due {
+            self.active = Some(ActiveEscape {
+                members: seen[i].view.members.clone(),
+                side,
+                last_seen_t_s: input.t_s,
+            });
+            active_idx = Some(i);
+        }
+
+        // 3. Eq. 3.
+        let mut gates = Gates::default();
+        let mut fs = DVec3::ZERO;
+        let mut case = EscapeCase::None;
+        let mut case_side = Side::None;
+        let mut cap_mps = f64::INFINITY;
+        let mut cap_obstacle_par_mps = 0.0;
+        let mut set_cap = |cap: f64, obstacle_par: f64| {
+            if cap < cap_mps {
+                cap_mps = cap;
+                cap_obstacle_par_mps = obstacle_par;
+            }
+        };
+        let decel = p.brake_accel_fraction * lim.max_accel_mps2;
+
+        if let (Some(i), Some(act)) = (active_idx, self.active.as_ref()) {
+            let s = &seen[i];
+            let side = act.side;
+            let remaining = edge_of(&s.view.edges, side)
+                .map_or(f64::NAN, |e| e.offset_m + reach + p.goal_margin_m);
+            let (speed, accel) = side_speed(lim, side);
+            let dir = side_dir(&frame, side);
+            fs += dir * head_on_mps(remaining, speed, p.c9_per_m);
+            if is_horizontal(side) {
+                gates.perp = true;
+            } else {
+                gates.z = true;
+            }
+            case = EscapeCase::HeadOn;
+            case_side = side;
+            // Braking cap: the side-step (to within a quarter of d0 of the goal line) must
+            // finish before the drone's sphere comes within d0 of the face, or the drone
+            // must be able to stop there.
+            let to_clear = remaining - p.goal_margin_m - 0.25 * d0;
+            if p.braking && s.ahead_in_corridor() && to_clear > 0.0 {
+                let t_side = side_step_time_s(to_clear, vel.dot(dir), speed, accel) + p.brake_lag_s;
+                let room = s.view.a_m - r - d0;
+                set_cap(
+                    speed_cap_mps(room, t_side, room, decel, p.brake_lag_s),
+                    s.obstacle_par_mps,
+                );
+            }
+        }
+        if p.braking {
+            for &i in &no_side_stop {
+                let s = &seen[i];
+                let face = s.view.a_m - r;
+                set_cap(
+                    stop_speed_mps(face - d0, decel, p.brake_lag_s),
+                    s.obstacle_par_mps,
+                );
+            }
+        }
+        for (i, s) in seen.iter().enumerate() {
+            if Some(i) == active_idx {
+                continue;
+            }
+            let (away, off) = s.away_side();
+            if away == Side::None {
+                continue;
+            }
+            let abeam = s.rel_m.x.abs() <= reach;
+            let (this_case, mag) = if abeam {
+                let m = abeam_mps(
+                    s.clear_m,
+                    d0,
+                    s.closing_mps,
+                    p.k9_mps,
+                    p.k8,
+                    p.c11_s_per_m,
+                    p.c12_per_m,
+                );
+                (EscapeCase::Abeam, m)
+            } else if s.rel_m.x > reach && !s.in_corridor() {
+                (
+                    EscapeCase::Sideways,
+                    sideways_mps(off, reach, p.k7_mps, p.c10_per_m),
+                )
+            } else {
+                (EscapeCase::None, 0.0)
+            };
+            if mag > 0.0 {
+                fs += side_dir(&frame, away) * mag;
+                if is_horizontal(away) {
+                    gates.perp = true;
+                } else {
+                    gates.z = true;
+                }
+                if case == EscapeCase::None {
+                    case = this_case;
+                    case_side = away;
+                }
+            }
+        }
+
+        // Eq. 2: the emergency repulsion inside d0.
+        let mut fr = DVec3::ZERO;
+        for s in &seen {
+            let m = repulsion_magnitude_mps(s.clear_m, d0, s.closing_mps, &p.repulsion);
+            if m > 0.0 {
+                fr += away_unit(pos, s.view.nearest_m, -frame.e_par) * m;
+            }
+        }
+
+        // Eq. 1, gated.
+        let fa = attraction(rel, &p.attraction, gates);
+        let mut vel_cmd = fa + fr + fs;
+
+        // The braking cap along the travel axis.
+        let mut braking = false;
+        if cap_mps.is_finite() {
+            let limit = cap_obstacle_par_mps + cap_mps.max(0.0);
+            let along = vel_cmd.dot(frame.e_par);
+            if along > limit {
+                vel_cmd -= frame.e_par * (along - limit);
+                braking = true;
+            }
+        }
+
+        let status = if fr != DVec3::ZERO {
+            Status::Emergency
+        } else if braking {
+            Status::Braking
+        } else if case != EscapeCase::None {
+            Status::Escaping
+        } else {
+            Status::Following
+        };
+        LawOutput {
+            vel_mps: vel_cmd,
+            forces: Forces {
+                attract_mps: Some(fa),
+                repulse_mps: Some(fr),
+                escape_mps: Some(fs),
+            },
+            escape_case: case,
+            escape_side: case_side,
+            status,
+        }
+    }
+}
+
+/// The `escape` planner.
+pub type EscapePlanner = Supervised<EscapeLaw>;
+
+impl EscapePlanner {
+    /// An `escape` planner for `ctx` with the constants `params`.
+    pub fn new(ctx: &PlannerContext, params: EscapeParams) -> Self {
+        Supervised::with_law(ctx, EscapeLaw::new(params))
+    }
+}

@@ -1,0 +1,163 @@
+//! Planners and the interface they share.
+//!
+//! A planner runs at the scenario's `control_rate_hz`. It is handed over to
+//! with [`Planner::activate`] (no step in the setpoint), then called once per
+//! cycle with [`Planner::plan`], which returns the velocity setpoint and what
+//! produced it ([`PlanOutput`]).
+
+use glam::DVec3;
+
+use crate::gme::GmeEstimate;
+use crate::perception::TrackedObstacle;
+use crate::types::{Setpoint, VehicleState};
+
+/// What a planner is given each cycle. Time and sensor data come in as arguments.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanInput<'a> {
+    /// Time of this cycle, s.
+    pub t_s: f64,
+    /// The vehicle's state.
+    pub vehicle: &'a VehicleState,
+    /// The GME estimate at `t_s`.
+    pub gme: &'a GmeEstimate,
+    /// The perceived obstacles.
+    pub obstacles: &'a [TrackedObstacle],
+}
+
+/// The forces that summed to the setpoint, each in m/s; `None` where a planner has no such force.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Forces {
+    /// Attraction toward the follow point (Eq. 1), m/s.
+    pub attract_mps: Option<DVec3>,
+    /// Repulsion (Eq. 2 for `escape`; the baselines' repulsion), m/s.
+    pub repulse_mps: Option<DVec3>,
+    /// Escape force (Eq. 3), m/s.
+    pub escape_mps: Option<DVec3>,
+}
+
+/// Which case of Eq. 3 acted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EscapeCase {
+    /// No escape force.
+    #[default]
+    None,
+    /// Case 1: the obstacle blocks the corridor ahead.
+    HeadOn,
+    /// Case 2: the path passes the obstacle closer than d0.
+    Sideways,
+    /// Case 3: the obstacle is abeam within d0.
+    Abeam,
+}
+
+/// The side an escape takes, in the follow frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Side {
+    /// No side.
+    #[default]
+    None,
+    /// Toward +e_perp.
+    Left,
+    /// Toward -e_perp.
+    Right,
+    /// Up.
+    Over,
+    /// Down.
+    Under,
+}
+
+/// What the planner is doing this cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Status {
+    /// Climbing to the minimum altitude before following.
+    Climbing,
+    /// Following, nothing to avoid.
+    #[default]
+    Following,
+    /// An escape force acts.
+    Escaping,
+    /// The emergency repulsion acts.
+    Emergency,
+    /// Slowing down along the travel axis because a side-step cannot finish in time.
+    Braking,
+    /// No GME report for too long: holding position at altitude.
+    GmeStale,
+}
+
+macro_rules! names {
+    ($t:ty { $($v:ident => $s:literal),* $(,)? }) => {
+        impl $t {
+            /// The lower-case name used in logs and files.
+            pub fn as_str(&self) -> &'static str {
+                match self { $(Self::$v => $s),* }
+            }
+        }
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+names!(EscapeCase { None => "none", HeadOn => "head-on", Sideways => "sideways", Abeam => "abeam" });
+names!(Side { None => "none", Left => "left", Right => "right", Over => "over", Under => "under" });
+names!(Status {
+    Climbing => "climbing",
+    Following => "following",
+    Escaping => "escaping",
+    Emergency => "emergency",
+    Braking => "braking",
+    GmeStale => "gme-stale",
+});
+
+/// One planner cycle's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOutput {
+    /// The velocity setpoint, finite and within the vehicle's limits.
+    pub setpoint: Setpoint,
+    /// The forces that summed to it.
+    pub forces: Forces,
+    /// The escape case that acted.
+    pub escape_case: EscapeCase,
+    /// The side the escape takes.
+    pub escape_side: Side,
+    /// What the planner is doing.
+    pub status: Status,
+}
+
+/// A velocity planner.
+pub trait Planner: Send {
+    /// The planner's name as the command line takes it (`escape`, `follow`, ...).
+    fn name(&self) -> &'static str;
+    /// Takes over from `last_setpoint` (the setpoint in force) at `t_s`, so that
+    /// the first planned setpoint does not step.
+    fn activate(&mut self, t_s: f64, last_setpoint: &Setpoint, vehicle: &VehicleState);
+    /// One cycle: the setpoint and what acted.
+    fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput;
+}
+
+mod attraction;
+mod follow;
+mod limiter;
+mod num;
+mod registry;
+mod relative;
+mod supervisor;
+mod views;
+mod yaw;
+
+pub use attraction::{attraction, exp_sat, split_sign_term, AttractionGains, Gates};
+pub use follow::{FollowParams, FollowPlanner};
+pub use limiter::SetpointLimiter;
+pub use registry::{build_planner, PlannerContext, PlannerKind};
+pub use relative::RelativeState;
+pub use supervisor::{Law, LawOutput, Supervised, Supervisor};
+pub use views::obstacle_views;
+pub use yaw::face_gme_yaw;
+pub mod escape;
+mod repulsion;
+pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
+pub use repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
+pub mod apf;
+pub mod dapf;
+pub use apf::{ApfParams, ApfPlanner};
+pub use dapf::{DapfParams, DapfPlanner};

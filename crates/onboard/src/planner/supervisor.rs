@@ -1,0 +1,301 @@
+//! What every planner shares around its own control law: climb-first, the
+//! GME-stale hold, the yaw, the altitude band, the final clamp and the setpoint
+//! rate limiter. A planner is a [`Law`] (one required method, [`Law::step`]);
+//! [`Supervised`] wraps it into a [`Planner`].
+
+use glam::DVec3;
+
+use super::limiter::{SetpointLimiter, VERTICAL_ACCEL_MPS2};
+use super::registry::PlannerContext;
+use super::relative::RelativeState;
+use super::yaw::face_gme_yaw;
+use super::{EscapeCase, Forces, PlanInput, PlanOutput, Planner, Side, Status};
+use crate::gme::GmeEstimate;
+use crate::types::{Setpoint, VehicleLimits, VehicleState, YawMode};
+
+/// The climb ends when the drone first comes within this of its minimum altitude, m
+/// (the same rule as the run's metrics).
+pub const CLIMB_DONE_WITHIN_M: f64 = 0.5;
+
+/// Gain of the position hold (climb and GME-stale), 1/s.
+pub const HOLD_GAIN_PER_S: f64 = 1.0;
+
+/// Gain of the altitude band: the vertical speed toward a bound is at most this
+/// times the distance to it, 1/s.
+pub const ALTITUDE_BOUND_GAIN_PER_S: f64 = 1.0;
+
+/// What a control law returns for one cycle, before the shared clamp and limiter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawOutput {
+    /// The wanted velocity, world frame, m/s.
+    pub vel_mps: DVec3,
+    /// The forces that summed to it.
+    pub forces: Forces,
+    /// The escape case that acted.
+    pub escape_case: EscapeCase,
+    /// The side the escape takes.
+    pub escape_side: Side,
+    /// What the law is doing.
+    pub status: Status,
+}
+
+/// A planner's own control law. [`Supervised`] calls [`step`](Law::step) only after
+/// the climb, with a valid, fresh GME estimate and a finite vehicle state.
+pub trait Law: Send {
+    /// The planner's name (`escape`, `follow`, ...).
+    fn name(&self) -> &'static str;
+    /// Forgets any state kept between cycles (on a hand-over).
+    fn reset(&mut self) {}
+    /// One cycle of the law.
+    fn step(
+        &mut self,
+        ctx: &PlannerContext,
+        input: &PlanInput<'_>,
+        rel: &RelativeState,
+    ) -> LawOutput;
+}
+
+/// The shared state machine around a [`Law`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervisor {
+    ctx: PlannerContext,
+    climb_done: bool,
+    climb_hold_m: Option<DVec3>,
+    stale_hold_m: Option<DVec3>,
+    limiter: SetpointLimiter,
+    last_yaw_rad: Option<f64>,
+}
+
+/// Why the law is not asked this cycle.
+enum Override {
+    Climb,
+    Hold,
+}
+
+impl Supervisor {
+    /// A supervisor for the vehicle and follow set-up of `ctx`.
+    pub fn new(ctx: &PlannerContext) -> Self {
+        Supervisor {
+            ctx: *ctx,
+            climb_done: false,
+            climb_hold_m: None,
+            stale_hold_m: None,
+            limiter: SetpointLimiter::new(ctx.limits.max_accel_mps2, ctx.limits.control_rate_hz),
+            last_yaw_rad: None,
+        }
+    }
+
+    /// The context it was built with.
+    pub fn context(&self) -> &PlannerContext {
+        &self.ctx
+    }
+
+    /// Whether the climb has ended (the drone came within 0.5 m of its minimum altitude).
+    pub fn climb_done(&self) -> bool {
+        self.climb_done
+    }
+
+    /// Takes over from `last_setpoint`: the next setpoint starts from it.
+    pub fn activate(&mut self, last_setpoint: &Setpoint, vehicle: &VehicleState) {
+        self.limiter.reset(last_setpoint.vel_mps);
+        self.last_yaw_rad = last_setpoint.yaw_rad.filter(|y| y.is_finite());
+        self.climb_hold_m = vehicle.pos_m.is_finite().then_some(vehicle.pos_m);
+        self.stale_hold_m = None;
+    }
+
+    /// One cycle around `law`.
+    pub fn plan<L: Law + ?Sized>(&mut self, law: &mut L, input: &PlanInput<'_>) -> PlanOutput {
+        let v = sanitized(input.vehicle);
+        if !self.limiter.is_started() {
+            self.limiter.reset(v.vel_mps);
+        }
+        let Some(pos) = v.pos_m.is_finite().then_some(v.pos_m) else {
+            // No position: nothing to steer by; come to rest.
+            return self.finish(&v, input.gme, hold_output(DVec3::ZERO, Status::GmeStale));
+        };
+        let min_alt = self.ctx.limits.min_altitude_m;
+        if pos.z >= min_alt - CLIMB_DONE_WITHIN_M {
+            self.climb_done = true;
+        }
+        let gme_ok = gme_usable(input.gme);
+        let mode = if self.ctx.follow.climb_first && !self.climb_done {
+            Some(Override::Climb)
+        } else if !gme_ok {
+            Some(Override::Hold)
+        } else {
+            None
+        };
+        let out = match mode {
+            Some(Override::Climb) => {
+                self.stale_hold_m = None;
+                let hold = *self.climb_hold_m.get_or_insert(pos);
+                let mut vel = (hold - pos) * HOLD_GAIN_PER_S;
+                vel.z = climb_speed_mps(&self.ctx.limits, pos.z);
+                hold_output(vel, Status::Climbing)
+            }
+            Some(Override::Hold) => self.stale_hold(pos),
+            None => {
+                let rel = RelativeState::new(input.gme, &v, &self.ctx.follow);
+                if rel.is_finite() {
+                    self.stale_hold_m = None;
+                    let inner = PlanInput {
+                        t_s: input.t_s,
+                        vehicle: &v,
+                        gme: input.gme,
+                        obstacles: input.obstacles,
+                    };
+                    law.step(&self.ctx, &inner, &rel)
+                } else {
+                    self.stale_hold(pos)
+                }
+            }
+        };
+        self.finish(&v, input.gme, out)
+    }
+
+    /// The GME-stale hold: P-control to the point captured on entering, at least
+    /// at the minimum altitude once the climb is done.
+    fn stale_hold(&mut self, pos: DVec3) -> LawOutput {
+        let floor = if self.climb_done {
+            self.ctx.limits.min_altitude_m
+        } else {
+            f64::NEG_INFINITY
+        };
+        let hold = *self
+            .stale_hold_m
+            .get_or_insert(DVec3::new(pos.x, pos.y, pos.z.max(floor)));
+        hold_output((hold - pos) * HOLD_GAIN_PER_S, Status::GmeStale)
+    }
+
+    /// Altitude band, clamp, rate limiter, yaw.
+    fn finish(&mut self, v: &VehicleState, gme: &GmeEstimate, out: LawOutput) -> PlanOutput {
+        let lim = &self.ctx.limits;
+        let mut vel = lim.clamp_velocity(out.vel_mps);
+        if v.pos_m.z.is_finite() {
+            let hi = ALTITUDE_BOUND_GAIN_PER_S * (lim.max_altitude_m - v.pos_m.z);
+            let lo = if self.climb_done {
+                ALTITUDE_BOUND_GAIN_PER_S * (lim.min_altitude_m - v.pos_m.z)
+            } else {
+                f64::NEG_INFINITY
+            };
+            if hi.is_finite() && vel.z > hi {
+                vel.z = hi;
+            }
+            // A band with its floor above its ceiling (a bad set-up) keeps only the ceiling.
+            if lo.is_finite() && lo <= hi && vel.z < lo {
+                vel.z = lo;
+            }
+        }
+        let braking = matches!(out.status, Status::Braking | Status::Emergency);
+        let heading = if gme.heading_rad.is_finite() {
+            gme.heading_rad
+        } else {
+            0.0
+        };
+        let vel = lim.clamp_velocity(self.limiter.step_with(
+            lim.clamp_velocity(vel),
+            heading,
+            braking,
+        ));
+        let yaw_rad = match self.ctx.follow.yaw {
+            YawMode::Keep => None,
+            YawMode::FaceGme => {
+                if gme_usable(gme) {
+                    if let Some(y) = face_gme_yaw(v.pos_m, gme.pos_m) {
+                        self.last_yaw_rad = Some(y);
+                    }
+                }
+                self.last_yaw_rad
+            }
+        };
+        PlanOutput {
+            setpoint: Setpoint {
+                vel_mps: vel,
+                yaw_rad,
+            },
+            forces: out.forces,
+            escape_case: out.escape_case,
+            escape_side: out.escape_side,
+            status: out.status,
+        }
+    }
+}
+
+/// The climb's vertical speed at altitude `z_m`: the climb speed, slowing at the
+/// end (at half of [`VERTICAL_ACCEL_MPS2`]) so that it arrives at the minimum
+/// altitude without overshoot, m/s.
+fn climb_speed_mps(limits: &VehicleLimits, z_m: f64) -> f64 {
+    let to_go = (limits.min_altitude_m - z_m).max(0.0);
+    let arrive = (VERTICAL_ACCEL_MPS2 * to_go).sqrt();
+    limits.climb_speed_mps.min(arrive.max(0.5))
+}
+
+/// A law output that is only a velocity with a status (hold, climb).
+fn hold_output(vel_mps: DVec3, status: Status) -> LawOutput {
+    LawOutput {
+        vel_mps,
+        forces: Forces::default(),
+        escape_case: EscapeCase::None,
+        escape_side: Side::None,
+        status,
+    }
+}
+
+/// Whether the estimate can be followed: valid, fresh and finite.
+fn gme_usable(gme: &GmeEstimate) -> bool {
+    gme.valid
+        && !gme.stale
+        && gme.pos_m.is_finite()
+        && gme.vel_mps.is_finite()
+        && gme.heading_rad.is_finite()
+}
+
+/// The vehicle state with a non-finite velocity replaced by zero (a non-finite
+/// position is left for the caller to see).
+fn sanitized(v: &VehicleState) -> VehicleState {
+    VehicleState {
+        vel_mps: if v.vel_mps.is_finite() {
+            v.vel_mps
+        } else {
+            DVec3::ZERO
+        },
+        ..*v
+    }
+}
+
+/// A [`Law`] with the shared [`Supervisor`] around it: a complete [`Planner`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervised<L> {
+    supervisor: Supervisor,
+    law: L,
+}
+
+impl<L: Law> Supervised<L> {
+    /// Wraps `law` for the set-up of `ctx`.
+    pub fn with_law(ctx: &PlannerContext, law: L) -> Self {
+        Supervised {
+            supervisor: Supervisor::new(ctx),
+            law,
+        }
+    }
+
+    /// The control law.
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+}
+
+impl<L: Law> Planner for Supervised<L> {
+    fn name(&self) -> &'static str {
+        self.law.name()
+    }
+
+    fn activate(&mut self, _t_s: f64, last_setpoint: &Setpoint, vehicle: &VehicleState) {
+        self.law.reset();
+        self.supervisor.activate(last_setpoint, vehicle);
+    }
+
+    fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput {
+        self.supervisor.plan(&mut self.law, input)
+    }
+}

@@ -1,0 +1,93 @@
+//! Scenario files: the TOML schema of `interfaces.md`, its defaults, and its
+//! validation.
+//!
+//! [`load`] and [`parse_str`] return either a complete, valid [`Scenario`] or a
+//! [`ScenarioError`] naming the file, the line, the column and the dotted key
+//! of the fault (`exp1.toml:12:1: key `drone.radius_m`: must be positive, got -0.3`).
+//! Nothing is half-read: unknown keys, wrong types, NaN or infinite numbers,
+//! out-of-range values and obstacles that hold the drone's start are refused.
+//! [`to_toml_string`] writes a scenario back to a file that reads back equal.
+//!
+//! ```
+//! let s = escapefield_scenario::parse_str(
+//!     "name = \"demo\"\n[gme]\npath = [[5.0, 0.0], [100.0, 0.0]]\n",
+//!     "demo.toml",
+//! )
+//! .unwrap();
+//! assert_eq!(s.drone.min_altitude_m, 10.0);
+//! assert_eq!(s.gme.start, glam::DVec2::new(5.0, 0.0));
+//! ```
+
+mod error;
+mod geometry;
+mod parse;
+mod reader;
+mod types;
+mod write;
+
+use std::path::Path;
+
+pub use error::ScenarioError;
+pub use types::*;
+pub use write::to_toml_string;
+
+/// Reads and validates the scenario file at `path`.
+///
+/// Errors name the file as `path` displays.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        file: file.clone(),
+        line: 1,
+        column: 1,
+        key: String::new(),
+        message: format!("cannot read the scenario file: {e}"),
+    })?;
+    parse_str(&text, &file)
+}
+
+/// Parses and validates scenario TOML `text`; `file` is the name used in errors.
+pub fn parse_str(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
+    let src = reader::Source { text, file };
+    let doc = toml::de::DeTable::parse(text).map_err(|e| syntax_error(&src, &e))?;
+    parse::scenario(&src, &doc)
+}
+
+/// A TOML syntax error, with the key guessed from the line it is on.
+fn syntax_error(src: &reader::Source<'_>, e: &toml::de::Error) -> ScenarioError {
+    let span = e.span().unwrap_or(0..0);
+    let mut err = src.error(&span, "", format!("invalid TOML: {}", e.message()));
+    err.key = key_at_line(src.text, err.line);
+    err
+}
+
+/// The dotted key written on `line` (1-based) under the table header above it
+/// (`obstacle[1].center` under the second `[[obstacle]]`); "" if none.
+fn key_at_line(text: &str, line: usize) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let upto = line.min(lines.len());
+    // the table in force on `line`: the last header at or above it
+    let mut table = String::new();
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    for l in &lines[..upto] {
+        let l = l.trim();
+        if let Some(name) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
+            let name = name.trim().to_string();
+            let n = counts.entry(name.clone()).or_insert(0);
+            table = format!("{name}[{n}]");
+            *n += 1;
+        } else if let Some(name) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
+            table = name.trim().to_string();
+        }
+    }
+    let Some(here) = lines.get(line.saturating_sub(1)).map(|l| l.trim()) else {
+        return String::new();
+    };
+    if here.starts_with('[') {
+        return table;
+    }
+    let Some((key, _)) = here.split_once('=') else {
+        return table;
+    };
+    reader::join(&table, key.trim())
+}

@@ -1,0 +1,563 @@
+//! From the parsed TOML document to a validated [`Scenario`]: one function per
+//! table, each reading its keys with their defaults and bounds.
+
+use std::collections::BTreeMap;
+
+use glam::{DVec2, DVec3};
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+use crate::error::ScenarioError;
+use crate::geometry::distance_to_shape_m;
+use crate::reader::{points_of, to_table, Bound, Source, Table};
+use crate::types::*;
+
+/// How close two points must be to count as the same point, m.
+const SAME_POINT_TOL_M: f64 = 1e-6;
+
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "duration_s",
+    "seed",
+    "world",
+    "drone",
+    "follow",
+    "sensor",
+    "wind",
+    "gme",
+    "obstacle",
+    "planner",
+];
+const WORLD_KEYS: &[&str] = &["origin_lat_lon_alt"];
+const DRONE_KEYS: &[&str] = &[
+    "start",
+    "dynamics",
+    "radius_m",
+    "min_altitude_m",
+    "max_altitude_m",
+    "clearance_m",
+    "sideways_speed_mps",
+    "max_speed_mps",
+    "climb_speed_mps",
+    "descent_speed_mps",
+    "max_accel_mps2",
+    "max_tilt_deg",
+    "control_rate_hz",
+];
+const FOLLOW_KEYS: &[&str] = &[
+    "offset_m",
+    "report_period_s",
+    "report_latency_s",
+    "report_loss",
+    "report_noise_m",
+    "climb_first",
+    "yaw",
+];
+const SENSOR_KEYS: &[&str] = &[
+    "kind",
+    "range_m",
+    "rate_hz",
+    "azimuth_fov_deg",
+    "azimuth_step_deg",
+    "elevation_deg",
+    "elevation_step_deg",
+    "noise_std_m",
+    "dropout",
+];
+const WIND_KEYS: &[&str] = &["mean_mps", "gust_std_mps"];
+const GME_KEYS: &[&str] = &[
+    "start",
+    "path",
+    "speed_mps",
+    "speed_profile",
+    "max_accel_mps2",
+    "turn_radius_m",
+];
+const OBSTACLE_KEYS: &[&str] = &[
+    "shape",
+    "center",
+    "radius_m",
+    "length_m",
+    "axis",
+    "size_m",
+    "yaw_deg",
+    "velocity_mps",
+    "path",
+    "speed_mps",
+];
+const CYLINDER_KEYS: &[&str] = &["radius_m", "length_m", "axis"];
+const BOX_KEYS: &[&str] = &["size_m", "yaw_deg"];
+const SPHERE_KEYS: &[&str] = &["radius_m"];
+const SHAPE_KEYS: &[&str] = &["radius_m", "length_m", "axis", "size_m", "yaw_deg"];
+
+/// Highest GME speed a speed profile may ask for, m/s.
+const MAX_GME_SPEED_MPS: f64 = 40.0;
+
+/// Reads and validates the whole document.
+pub(crate) fn scenario(
+    src: &Source<'_>,
+    doc: &Spanned<DeTable<'_>>,
+) -> Result<Scenario, ScenarioError> {
+    crate::reader::refuse_non_finite(src, doc.get_ref(), "")?;
+    let root = Table::new(src, doc.get_ref(), String::new(), doc.span(), TOP_KEYS)?;
+    let defaults = (
+        DroneCfg::default(),
+        FollowCfg::default(),
+        SensorCfg::default(),
+    );
+
+    let name = root.opt_str("name")?.ok_or_else(|| root.missing("name"))?;
+    if name.trim().is_empty() {
+        return Err(root.error("name", "must not be empty"));
+    }
+    if name.contains(['/', '\\'])
+        || name.chars().any(char::is_control)
+        || name == "."
+        || name == ".."
+    {
+        return Err(root.error(
+            "name",
+            format!(
+                "names an output folder: no path separators or control characters, got \"{name}\""
+            ),
+        ));
+    }
+    let description = root.opt_str("description")?.unwrap_or("").to_string();
+    let duration_s = root.num("duration_s", 60.0, Bound::Positive)?;
+    let seed = root.u64("seed", 1)?;
+
+    let world = match root.sub("world", WORLD_KEYS)? {
+        Some(t) => world(&t)?,
+        None => WorldCfg::default(),
+    };
+    let drone = match root.sub("drone", DRONE_KEYS)? {
+        Some(t) => drone(&t)?,
+        None => defaults.0,
+    };
+    let follow = match root.sub("follow", FOLLOW_KEYS)? {
+        Some(t) => follow(&t)?,
+        None => defaults.1,
+    };
+    let sensor = match root.sub("sensor", SENSOR_KEYS)? {
+        Some(t) => sensor(&t)?,
+        None => defaults.2,
+    };
+    let wind = match root.sub("wind", WIND_KEYS)? {
+        Some(t) => WindCfg {
+            mean_mps: t.vec3("mean_mps", DVec3::ZERO)?,
+            gust_std_mps: t.num("gust_std_mps", 0.0, Bound::NonNegative)?,
+        },
+        None => WindCfg::default(),
+    };
+    let gme = match root.sub("gme", GME_KEYS)? {
+        Some(t) => gme(&t)?,
+        None => return Err(root.missing("gme.path")),
+    };
+    let obstacles = obstacles(&root, &drone)?;
+    let planner = planners(&root)?;
+
+    Ok(Scenario {
+        name: name.to_string(),
+        description,
+        duration_s,
+        seed,
+        world,
+        drone,
+        follow,
+        sensor,
+        wind,
+        gme,
+        obstacles,
+        planner,
+    })
+}
+
+fn world(t: &Table<'_, '_>) -> Result<WorldCfg, ScenarioError> {
+    let d = WorldCfg::default();
+    let Some(v) = t.opt_numbers::<3>("origin_lat_lon_alt", Bound::Any)? else {
+        return Ok(d);
+    };
+    if !(-90.0..=90.0).contains(&v[0]) {
+        return Err(t.error(
+            "origin_lat_lon_alt",
+            format!("latitude must be in [-90, 90] deg, got {}", v[0]),
+        ));
+    }
+    if !(-180.0..=180.0).contains(&v[1]) {
+        return Err(t.error(
+            "origin_lat_lon_alt",
+            format!("longitude must be in [-180, 180] deg, got {}", v[1]),
+        ));
+    }
+    Ok(WorldCfg {
+        origin_lat_lon_alt: v,
+    })
+}
+
+fn drone(t: &Table<'_, '_>) -> Result<DroneCfg, ScenarioError> {
+    let d = DroneCfg::default();
+    let start = t.vec3("start", d.start)?;
+    if start.z < 0.0 {
+        return Err(t.error(
+            "start",
+            format!("must not be below the ground (z >= 0), got z = {}", start.z),
+        ));
+    }
+    let cfg = DroneCfg {
+        start,
+        dynamics: t.choice(
+            "dynamics",
+            &[
+                ("quadrotor", Dynamics::Quadrotor),
+                ("point-mass", Dynamics::PointMass),
+            ],
+            d.dynamics,
+        )?,
+        radius_m: t.num("radius_m", d.radius_m, Bound::Positive)?,
+        min_altitude_m: t.num("min_altitude_m", d.min_altitude_m, Bound::NonNegative)?,
+        max_altitude_m: t.num("max_altitude_m", d.max_altitude_m, Bound::Positive)?,
+        clearance_m: t.num("clearance_m", d.clearance_m, Bound::Positive)?,
+        sideways_speed_mps: t.num("sideways_speed_mps", d.sideways_speed_mps, Bound::Positive)?,
+        max_speed_mps: t.num("max_speed_mps", d.max_speed_mps, Bound::Positive)?,
+        climb_speed_mps: t.num("climb_speed_mps", d.climb_speed_mps, Bound::Positive)?,
+        descent_speed_mps: t.num("descent_speed_mps", d.descent_speed_mps, Bound::Positive)?,
+        max_accel_mps2: t.num("max_accel_mps2", d.max_accel_mps2, Bound::Positive)?,
+        max_tilt_deg: t.num("max_tilt_deg", d.max_tilt_deg, Bound::Open(0.0, 90.0))?,
+        control_rate_hz: t.num("control_rate_hz", d.control_rate_hz, Bound::Positive)?,
+    };
+    if cfg.min_altitude_m > cfg.max_altitude_m {
+        let key = if t.has("min_altitude_m") {
+            "min_altitude_m"
+        } else {
+            "max_altitude_m"
+        };
+        return Err(t.error(
+            key,
+            format!(
+                "min_altitude_m ({}) must not exceed max_altitude_m ({})",
+                cfg.min_altitude_m, cfg.max_altitude_m
+            ),
+        ));
+    }
+    Ok(cfg)
+}
+
+fn follow(t: &Table<'_, '_>) -> Result<FollowCfg, ScenarioError> {
+    let d = FollowCfg::default();
+    Ok(FollowCfg {
+        offset_m: t.vec3("offset_m", d.offset_m)?,
+        report_period_s: t.num("report_period_s", d.report_period_s, Bound::Positive)?,
+        report_latency_s: t.num("report_latency_s", d.report_latency_s, Bound::NonNegative)?,
+        report_loss: t.num("report_loss", d.report_loss, Bound::Probability)?,
+        report_noise_m: t.num("report_noise_m", d.report_noise_m, Bound::NonNegative)?,
+        climb_first: t.boolean("climb_first", d.climb_first)?,
+        yaw: t.choice(
+            "yaw",
+            &[("face-gme", YawCfg::FaceGme), ("keep", YawCfg::Keep)],
+            d.yaw,
+        )?,
+    })
+}
+
+fn sensor(t: &Table<'_, '_>) -> Result<SensorCfg, ScenarioError> {
+    let d = SensorCfg::default();
+    let elevation_deg = t
+        .opt_numbers::<2>("elevation_deg", Bound::Closed(-90.0, 90.0))?
+        .unwrap_or(d.elevation_deg);
+    if elevation_deg[0] > elevation_deg[1] {
+        return Err(t.error(
+            "elevation_deg",
+            format!(
+                "the lowest elevation ({}) must not exceed the highest ({})",
+                elevation_deg[0], elevation_deg[1]
+            ),
+        ));
+    }
+    Ok(SensorCfg {
+        kind: t.choice(
+            "kind",
+            &[
+                ("lidar", SensorKind::Lidar),
+                ("lidar2d", SensorKind::Lidar2d),
+                ("oracle", SensorKind::Oracle),
+            ],
+            d.kind,
+        )?,
+        range_m: t.num("range_m", d.range_m, Bound::Positive)?,
+        rate_hz: t.num("rate_hz", d.rate_hz, Bound::Positive)?,
+        azimuth_fov_deg: t.num(
+            "azimuth_fov_deg",
+            d.azimuth_fov_deg,
+            Bound::OpenClosed(0.0, 360.0),
+        )?,
+        azimuth_step_deg: t.num(
+            "azimuth_step_deg",
+            d.azimuth_step_deg,
+            Bound::OpenClosed(0.0, 360.0),
+        )?,
+        elevation_deg,
+        elevation_step_deg: t.num(
+            "elevation_step_deg",
+            d.elevation_step_deg,
+            Bound::OpenClosed(0.0, 180.0),
+        )?,
+        noise_std_m: t.num("noise_std_m", d.noise_std_m, Bound::NonNegative)?,
+        dropout: t.num("dropout", d.dropout, Bound::Probability)?,
+    })
+}
+
+fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
+    let d = GmeCfg::default();
+    let (span, arr) = t.opt_array("path")?.ok_or_else(|| t.missing("path"))?;
+    let path: Vec<DVec2> = points_of::<2>(t.src, &span, &t.key("path"), arr, 2)?
+        .into_iter()
+        .map(DVec2::from_array)
+        .collect();
+    if path
+        .windows(2)
+        .all(|w| w[0].distance(w[1]) <= SAME_POINT_TOL_M)
+    {
+        return Err(t.error("path", "all points are the same: the path has no length"));
+    }
+    let start = match gme_start(t)? {
+        Some(s) if s.distance(path[0]) > SAME_POINT_TOL_M => {
+            return Err(t.error(
+                "start",
+                format!(
+                    "must lie on the first path point [{}, {}], got [{}, {}]",
+                    path[0].x, path[0].y, s.x, s.y
+                ),
+            ))
+        }
+        _ => path[0],
+    };
+    let constant = t.opt_num("speed_mps", Bound::OpenClosed(0.0, MAX_GME_SPEED_MPS))?;
+    let speed = match t.opt_array("speed_profile")? {
+        Some((span, arr)) => {
+            let key = t.key("speed_profile");
+            let points = points_of::<2>(t.src, &span, &key, arr, 1)?;
+            for (i, p) in points.iter().enumerate() {
+                let item_span = arr[i].span();
+                let item_key = format!("{key}[{i}]");
+                if p[0] < 0.0 {
+                    return Err(t.src.error(
+                        &item_span,
+                        &item_key,
+                        format!("time must not be negative, got {}", p[0]),
+                    ));
+                }
+                if i > 0 && p[0] <= points[i - 1][0] {
+                    return Err(t.src.error(
+                        &item_span,
+                        &item_key,
+                        format!(
+                            "times must increase strictly, got {} after {}",
+                            p[0],
+                            points[i - 1][0]
+                        ),
+                    ));
+                }
+                if let Some(msg) = Bound::OpenClosed(0.0, MAX_GME_SPEED_MPS).violation(p[1]) {
+                    return Err(t.src.error(&item_span, &item_key, format!("speed {msg}")));
+                }
+            }
+            GmeSpeed::Profile(points.into_iter().map(|p| (p[0], p[1])).collect())
+        }
+        None => GmeSpeed::Constant(constant.unwrap_or(10.0)),
+    };
+    Ok(GmeCfg {
+        start,
+        path,
+        speed,
+        max_accel_mps2: t.num("max_accel_mps2", d.max_accel_mps2, Bound::Positive)?,
+        turn_radius_m: t.num("turn_radius_m", d.turn_radius_m, Bound::NonNegative)?,
+    })
+}
+
+/// `gme.start`: `[x, y]` or, as the documented example writes it, `[x, y, 0]`.
+fn gme_start(t: &Table<'_, '_>) -> Result<Option<DVec2>, ScenarioError> {
+    let Some((span, arr)) = t.opt_array("start")? else {
+        return Ok(None);
+    };
+    let key = t.key("start");
+    if arr.len() == 3 {
+        let p = crate::reader::numbers_of::<3>(t.src, &span, &key, arr, Bound::Any)?;
+        if p[2] != 0.0 {
+            return Err(t.error(
+                "start",
+                format!("the GME drives on the ground: z must be 0, got {}", p[2]),
+            ));
+        }
+        return Ok(Some(DVec2::new(p[0], p[1])));
+    }
+    if arr.len() != 2 {
+        return Err(t.error(
+            "start",
+            format!("expected [x, y] or [x, y, 0], got {} items", arr.len()),
+        ));
+    }
+    crate::reader::numbers_of::<2>(t.src, &span, &key, arr, Bound::Any)
+        .map(|p| Some(DVec2::from_array(p)))
+}
+
+fn obstacles(root: &Table<'_, '_>, drone: &DroneCfg) -> Result<Vec<ObstacleCfg>, ScenarioError> {
+    let Some((span, arr)) = root.opt_array("obstacle")? else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::with_capacity(arr.len());
+    for (i, item) in arr.iter().enumerate() {
+        let path = format!("obstacle[{i}]");
+        let DeValue::Table(table) = item.get_ref() else {
+            return Err(root
+                .src
+                .error(&span, &path, "expected a table ([[obstacle]])"));
+        };
+        let t = Table::new(root.src, table, path, item.span(), OBSTACLE_KEYS)?;
+        let o = obstacle(&t)?;
+        let dist_m = distance_to_shape_m(&o.shape, drone.start);
+        if dist_m <= drone.radius_m {
+            return Err(t.error(
+                "center",
+                format!(
+                    "the obstacle contains the drone's start [{}, {}, {}] (its surface is {dist_m:.3} m from it, \
+                     within the drone's radius {} m)",
+                    drone.start.x, drone.start.y, drone.start.z, drone.radius_m
+                ),
+            ));
+        }
+        out.push(o);
+    }
+    Ok(out)
+}
+
+fn obstacle(t: &Table<'_, '_>) -> Result<ObstacleCfg, ScenarioError> {
+    let kind = t.opt_str("shape")?.ok_or_else(|| t.missing("shape"))?;
+    let own: &[&str] = match kind {
+        "cylinder" => CYLINDER_KEYS,
+        "box" => BOX_KEYS,
+        "sphere" => SPHERE_KEYS,
+        other => {
+            return Err(t.error(
+                "shape",
+                format!("must be one of \"cylinder\", \"box\", \"sphere\", got \"{other}\""),
+            ))
+        }
+    };
+    if let Some(foreign) = SHAPE_KEYS.iter().find(|k| !own.contains(k) && t.has(k)) {
+        return Err(t.error(
+            foreign,
+            format!(
+                "is not a key of a {kind} (a {kind} takes: {})",
+                own.join(", ")
+            ),
+        ));
+    }
+    let center = t.req_vec3("center")?;
+    let shape = match kind {
+        "cylinder" => {
+            let axis = t.vec3("axis", DVec3::Z)?;
+            let len = axis.length();
+            if len < 1e-9 {
+                return Err(t.error("axis", "must be a non-zero vector"));
+            }
+            // an already unit axis is kept bit for bit, so that written files read back equal
+            let axis = if (len - 1.0).abs() <= 1e-12 {
+                axis
+            } else {
+                axis / len
+            };
+            ShapeCfg::Cylinder {
+                center,
+                radius_m: t.req_num("radius_m", Bound::Positive)?,
+                length_m: t.req_num("length_m", Bound::Positive)?,
+                axis,
+            }
+        }
+        "box" => {
+            let size = t
+                .opt_numbers::<3>("size_m", Bound::Positive)?
+                .ok_or_else(|| t.missing("size_m"))?;
+            ShapeCfg::Box {
+                center,
+                size_m: DVec3::from_array(size),
+                yaw_deg: t.num("yaw_deg", 0.0, Bound::Any)?,
+            }
+        }
+        _ => ShapeCfg::Sphere {
+            center,
+            radius_m: t.req_num("radius_m", Bound::Positive)?,
+        },
+    };
+    let velocity = t.opt_vec3("velocity_mps")?;
+    let motion = match t.opt_array("path")? {
+        Some((span, arr)) => {
+            if velocity.is_some() {
+                return Err(t.error(
+                    "velocity_mps",
+                    "give either `velocity_mps` or `path`, not both",
+                ));
+            }
+            let points: Vec<DVec3> = points_of::<3>(t.src, &span, &t.key("path"), arr, 2)?
+                .into_iter()
+                .map(DVec3::from_array)
+                .collect();
+            if points[0].distance(center) > SAME_POINT_TOL_M {
+                return Err(t.error(
+                    "path",
+                    format!(
+                        "the first path point [{}, {}, {}] must be the obstacle's center [{}, {}, {}]",
+                        points[0].x, points[0].y, points[0].z, center.x, center.y, center.z
+                    ),
+                ));
+            }
+            MotionCfg::Path {
+                points,
+                speed_mps: t.num("speed_mps", DEFAULT_OBSTACLE_SPEED_MPS, Bound::Positive)?,
+            }
+        }
+        None => {
+            if t.has("speed_mps") {
+                return Err(t.error(
+                    "speed_mps",
+                    "only applies to an obstacle driven along a `path`",
+                ));
+            }
+            match velocity {
+                Some(v) => MotionCfg::Velocity(v),
+                None => MotionCfg::Still,
+            }
+        }
+    };
+    Ok(ObstacleCfg {
+        shape,
+        motion,
+        line: t.src.line_of(t.span.start),
+    })
+}
+
+fn planners(root: &Table<'_, '_>) -> Result<BTreeMap<String, toml::Table>, ScenarioError> {
+    let Some((ks, v)) = root.entry("planner") else {
+        return Ok(BTreeMap::new());
+    };
+    let DeValue::Table(t) = v.get_ref() else {
+        return Err(root.src.error(
+            &ks,
+            "planner",
+            "expected a table of `[planner.NAME]` tables",
+        ));
+    };
+    t.iter()
+        .map(|(k, v)| {
+            let key = format!("planner.{}", k.get_ref());
+            match v.get_ref() {
+                DeValue::Table(inner) => {
+                    Ok((k.get_ref().to_string(), to_table(root.src, inner, &key)?))
+                }
+                _ => Err(root
+                    .src
+                    .error(&k.span(), &key, "expected a table (`[planner.NAME]`)")),
+            }
+        })
+        .collect()
+}

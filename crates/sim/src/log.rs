@@ -1,0 +1,78 @@
+//! The simulation log: one row per planner step, everything the metrics and
+//! figures are computed from.
+
+use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
+use escapefield_scenario::Scenario;
+use glam::DVec3;
+
+/// One planner step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogRow {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// True drone position, m.
+    pub pos_m: DVec3,
+    /// True drone velocity, m/s.
+    pub vel_mps: DVec3,
+    /// True drone yaw, rad.
+    pub yaw_rad: f64,
+    /// Commanded velocity (the planner's setpoint), m/s.
+    pub cmd_vel_mps: DVec3,
+    /// The forces the planner reported, m/s.
+    pub forces: Forces,
+    /// The escape case that acted.
+    pub escape_case: EscapeCase,
+    /// The escape side.
+    pub escape_side: Side,
+    /// The planner's status.
+    pub status: Status,
+    /// True GME position, m.
+    pub gme_pos_m: DVec3,
+    /// True GME velocity, m/s.
+    pub gme_vel_mps: DVec3,
+    /// True GME heading, rad.
+    pub gme_heading_rad: f64,
+    /// True follow point (from the true GME state), m.
+    pub follow_m: DVec3,
+    /// Minimum clearance over the physics steps since the previous row, m
+    /// (distance from the collision sphere to the nearest obstacle surface;
+    /// negative inside; `f64::INFINITY` with no obstacle).
+    pub clearance_m: f64,
+    /// Wall time of the planner step, perception included, µs.
+    pub planner_step_us: f64,
+}
+
+/// What the run collided with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CollisionWith {
+    /// The obstacle of this index in the scenario file.
+    Obstacle(usize),
+    /// The ground (z = 0) after the climb.
+    Ground,
+}
+
+/// The first collision of a run (the run stops there).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Collision {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// Drone position at contact, m.
+    pub pos_m: DVec3,
+    /// What it hit.
+    pub with: CollisionWith,
+}
+
+/// The log of one run.
+#[derive(Debug, Clone)]
+pub struct RunLog {
+    /// The scenario that was run.
+    pub scenario: Scenario,
+    /// The planner's name.
+    pub planner: String,
+    /// One row per planner step.
+    pub rows: Vec<LogRow>,
+    /// The first collision, if any.
+    pub collision: Option<Collision>,
+    /// Simulated time at the end of the run, s.
+    pub end_s: f64,
+}

@@ -1,0 +1,86 @@
+//! `escapefield`: the command line. It parses, calls the libraries, prints.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{anyhow, Context, Result};
+use clap::{Parser, Subcommand};
+use escapefield_onboard::planner::PlannerKind;
+
+/// Escape-force obstacle avoidance for a drone following a ground vehicle.
+#[derive(Debug, Parser)]
+#[command(name = "escapefield", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run one scenario file and write metrics.json, trajectory.csv and figures.
+    Run {
+        /// The scenario file (TOML).
+        scenario: PathBuf,
+        /// The planner (see `escapefield planners`).
+        #[arg(long, default_value = "escape")]
+        planner: String,
+        /// Output folder (default out/<scenario name>/<planner>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// List the planners.
+    Planners,
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scenario,
+            planner,
+            out,
+        } => run_scenario(&scenario, &planner, out.as_deref()),
+        Command::Planners => {
+            for kind in PlannerKind::ALL {
+                println!("{:<8} {}", kind.name(), kind.description());
+            }
+            Ok(())
+        }
+    }
+}
+
+fn planner_kind(name: &str) -> Result<PlannerKind> {
+    PlannerKind::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
+        anyhow!(
+            "unknown planner `{name}`; the planners are: {}",
+            names.join(", ")
+        )
+    })
+}
+
+fn run_scenario(path: &Path, planner: &str, out: Option<&Path>) -> Result<()> {
+    let kind = planner_kind(planner)?;
+    let scenario = escapefield_scenario::load(path)?;
+    let log = escapefield_sim::run(&scenario, kind)?;
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
+        Path::new("out")
+            .join(&scenario.name)
+            .join(kind.name())
+    });
+    let metrics = escapefield_eval::write_run_outputs(&log, &dir)
+        .with_context(|| format!("writing the outputs to {}", dir.display()))?;
+    println!("{}", escapefield_eval::summary_text(&log, &metrics));
+    println!("written to {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! The escape-force planner in the closed loop: the simulator's Iris-like
+//! quadrotor, the lidar (and the oracle), the paper's scenes.
+
+use std::path::Path;
+
+use escapefield_eval::{compute_metrics, Metrics};
+use escapefield_onboard::planner::PlannerKind;
+use escapefield_scenario::{Scenario, SensorKind};
+
+fn load(rel: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join(rel);
+    match escapefield_scenario::load(&path) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+fn fly(s: &Scenario, kind: PlannerKind) -> Metrics {
+    let log = escapefield_sim::run(s, kind).expect("run");
+    compute_metrics(&log)
+}
+
+fn check_exp1(sensor: SensorKind) {
+    let mut s = load("paper/exp1-shapes.toml");
+    s.sensor.kind = sensor;
+    let m = fly(&s, PlannerKind::Escape);
+    let d0 = s.drone.clearance_m;
+    assert!(!m.collided, "{sensor:?}: collided at {:?}", m.first_collision_s);
+    assert!(
+        m.min_clearance_m >= 0.8 * d0,
+        "{sensor:?}: min clearance {:.2} m < 0.8 d0",
+        m.min_clearance_m
+    );
+    assert_eq!(m.obstacles[1].side, "right", "{sensor:?}: box");
+    assert_eq!(m.obstacles[2].side, "over", "{sensor:?}: lying cylinder");
+}
+
+#[test]
+fn experiment_1_at_10_mps_with_the_lidar_no_collision_and_clearance_of_0_8_d0() {
+    check_exp1(SensorKind::Lidar);
+}
+
+#[test]
+fn experiment_1_at_10_mps_with_the_oracle_no_collision_and_clearance_of_0_8_d0() {
+    check_exp1(SensorKind::Oracle);
+}
+
+#[test]
+fn the_side_step_of_the_box_starts_farther_out_at_20_mps_than_at_5_mps() {
+    let slow = fly(&load("paper/exp2-box-5mps.toml"), PlannerKind::Escape);
+    let fast = fly(&load("paper/exp2-box-20mps.toml"), PlannerKind::Escape);
+    assert!(!slow.collided && !fast.collided);
+    let d5 = slow.obstacles[0]
+        .turn_start_distance_m
+        .expect("turn start at 5 m/s");
+    let d20 = fast.obstacles[0]
+        .turn_start_distance_m
+        .expect("turn start at 20 m/s");
+    assert!(
+        d20 > d5 + 2.0,
+        "turn starts {d20:.1} m out at 20 m/s, {d5:.1} m at 5 m/s"
+    );
+}
+
+#[test]
+fn a_wall_too_wide_to_side_step_in_range_at_20_mps_is_passed_because_the_drone_slows() {
+    let s = load("tests/wide-wall-20mps.toml");
+    let log = escapefield_sim::run(&s, PlannerKind::Escape).expect("run");
+    let m = compute_metrics(&log);
+    assert!(!m.collided, "hit the wall at {:?}", m.first_collision_s);
+    // It slowed down before the wall: the planner braked at some point.
+    assert!(
+        log.rows
+            .iter()
+            .any(|r| r.status == escapefield_onboard::planner::Status::Braking),
+        "never braked"
+    );
+    // And it got past: some row is beyond the wall.
+    assert!(log.rows.iter().any(|r| r.pos_m.x > 302.0), "never passed the wall");
+}
