@@ -28,6 +28,13 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Reproduce every experiment of the paper with every planner it involves,
+    /// and write report.html, report.md, the figures and every run's outputs.
+    Paper {
+        /// Output folder.
+        #[arg(long, default_value = "out/paper")]
+        out: PathBuf,
+    },
     /// List the planners.
     Planners,
 }
@@ -50,6 +57,7 @@ fn run() -> Result<()> {
             planner,
             out,
         } => run_scenario(&scenario, &planner, out.as_deref()),
+        Command::Paper { out } => paper(&out),
         Command::Planners => {
             for kind in PlannerKind::ALL {
                 println!("{:<8} {}", kind.name(), kind.description());
@@ -57,6 +65,13 @@ fn run() -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn paper(out: &Path) -> Result<()> {
+    let report = escapefield_report::run_paper(out, true)
+        .with_context(|| format!("reproducing the paper into {}", out.display()))?;
+    println!("{}", report.summary_text());
+    Ok(())
 }
 
 fn planner_kind(name: &str) -> Result<PlannerKind> {

@@ -149,3 +149,29 @@ fn an_unknown_planner_is_refused() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope"));
 }
+
+#[test]
+fn the_same_scenario_and_seed_run_twice_give_identical_trajectory_csv() {
+    let dir = tmp_dir("determinism");
+    let file = dir.join("noisy.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{GOOD_HEAD}[follow]\nreport_noise_m = 0.5\nreport_loss = 0.2\n[sensor]\nnoise_std_m = 0.05\ndropout = 0.1\n[wind]\ngust_std_mps = 1.5\n[[obstacle]]\nshape = \"sphere\"\ncenter = [40.0, 0.0, 10.0]\nradius_m = 1.0\nvelocity_mps = [-2.0, 0.0, 0.0]\n"
+        ),
+    )
+    .expect("write");
+    let mut csvs = Vec::new();
+    for k in 0..2 {
+        let out = dir.join(format!("out{k}"));
+        let o = bin()
+            .args(["run", file.to_str().expect("utf-8"), "--out"])
+            .arg(&out)
+            .output()
+            .expect("run");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        csvs.push(std::fs::read(out.join("trajectory.csv")).expect("csv"));
+    }
+    assert!(csvs[0].len() > 1000);
+    assert!(csvs[0] == csvs[1], "trajectory.csv differs between two runs");
+}

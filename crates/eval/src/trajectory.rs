@@ -10,9 +10,11 @@ use crate::metrics::Analysis;
 
 /// The columns of `trajectory.csv`, in order. The first 28 are those of
 /// `shared/spec/interfaces.md`; the rest are extras: the drone's yaw (rad),
-/// the GME's height, velocity (m/s) and heading (rad), the planner step's
-/// wall time (µs) and the drone's track offset (m; left and up positive).
-pub const TRAJECTORY_COLUMNS: [&str; 36] = [
+/// the GME's height, velocity (m/s) and heading (rad), and the drone's track
+/// offset (m; left and up positive). The planner step's wall time is not a
+/// column: it differs from run to run, and the same scenario and seed must
+/// give an identical file (it is in `metrics.json` as median and p99).
+pub const TRAJECTORY_COLUMNS: [&str; 35] = [
     "t_s",
     "x_m",
     "y_m",
@@ -46,7 +48,6 @@ pub const TRAJECTORY_COLUMNS: [&str; 36] = [
     "gme_vx_mps",
     "gme_vy_mps",
     "gme_heading_rad",
-    "planner_step_us",
     "track_sideways_m",
     "track_vertical_m",
 ];
@@ -102,7 +103,6 @@ pub(crate) fn write_with(log: &RunLog, an: &Analysis, path: &Path) -> Result<(),
         rec.push(num(r.gme_pos_m.z));
         rec.extend([num(r.gme_vel_mps.x), num(r.gme_vel_mps.y)]);
         rec.push(num(r.gme_heading_rad));
-        rec.push(num(r.planner_step_us));
         match an.offsets.get(k) {
             Some(o) => rec.extend([num(o.sideways_m), num(o.vertical_m)]),
             None => rec.extend([String::new(), String::new()]),

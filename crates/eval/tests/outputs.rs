@@ -236,3 +236,27 @@ fn a_figure_draws_every_shape_in_every_view_with_markers_and_an_inset() {
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     clean(&dir);
 }
+
+#[test]
+fn an_empty_log_still_writes_every_file_without_nan() {
+    let mut log = side_step_log();
+    log.rows.clear();
+    log.end_s = 0.0;
+    let dir = out_dir("empty");
+    let m = write_run_outputs(&log, &dir).unwrap();
+    assert_eq!(m.steps, 0);
+    let json = std::fs::read_to_string(dir.join("metrics.json")).unwrap();
+    assert!(!json.contains("NaN") && !json.contains("inf"), "{json}");
+    for f in [
+        "trajectory.csv",
+        "top.svg",
+        "side.svg",
+        "3d.svg",
+        "top.png",
+        "side.png",
+        "3d.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    clean(&dir);
+}

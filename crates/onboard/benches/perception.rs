@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
         ("beside_box", DVec3::new(137.5, -5.3, 10.0)),
     ];
     for (name, drone) in scenes {
-        let scans: Vec<_> = (0..2)
+        let mut scans: Vec<_> = (0..2)
             .map(|k| {
                 let t = 0.1 * k as f64;
                 let pos = drone + DVec3::X * (t * 10.0);
@@ -54,11 +54,10 @@ fn bench(c: &mut Criterion) {
         c.bench_function(&format!("update_scan+describe/{name}"), |b| {
             b.iter(|| {
                 // Alternate two scans 0.1 s apart so that tracking has work to do.
-                let (s, pos) = &scans[k % 2];
-                let mut s = s.clone();
+                let (s, pos) = &mut scans[k % 2];
                 s.t_s = 0.1 * k as f64;
                 k += 1;
-                p.update_scan(black_box(&s), &vehicle(s.t_s, *pos, DVec3::X * 10.0));
+                p.update_scan(black_box(s), &vehicle(s.t_s, *pos, DVec3::X * 10.0));
                 black_box(describe(p.obstacles(), *pos, &frame, 0.3, 1.0))
             })
         });
@@ -81,7 +80,13 @@ fn bench(c: &mut Criterion) {
     c.bench_function("update_exact+describe/experiment_1", |b| {
         b.iter(|| {
             p.update_exact(0.0, black_box(&exact));
-            black_box(describe(p.obstacles(), DVec3::new(100.0, 0.0, 10.0), &frame, 0.3, 1.0))
+            black_box(describe(
+                p.obstacles(),
+                DVec3::new(100.0, 0.0, 10.0),
+                &frame,
+                0.3,
+                1.0,
+            ))
         })
     });
 }

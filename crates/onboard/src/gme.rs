@@ -67,6 +67,7 @@ pub struct GmeEstimatorConfig {
 }
 
 impl Default for GmeEstimatorConfig {
+    /// The defaults given on each field.
     fn default() -> Self {
         GmeEstimatorConfig {
             stale_after_s: 3.0,
@@ -120,6 +121,12 @@ impl GmeEstimator {
     }
 
     /// The settings in use.
+    ///
+    /// ```
+    /// use escapefield_onboard::gme::{GmeEstimator, GmeEstimatorConfig};
+    /// let est = GmeEstimator::new(GmeEstimatorConfig::default());
+    /// assert_eq!(est.config().stale_after_s, 3.0);
+    /// ```
     pub fn config(&self) -> &GmeEstimatorConfig {
         &self.cfg
     }

@@ -55,6 +55,10 @@ fn settles_within_half_a_metre_per_second_after_1_5_s_at_20_mps() {
         est.push(report(t, 5.0 + 20.0 * t, 0.0));
     }
     let e = est.estimate(1.5);
+    eprintln!(
+        "20 m/s after 1.5 s: velocity error {} m/s",
+        (e.vel_mps - DVec3::new(20.0, 0.0, 0.0)).length()
+    );
     assert!(e.valid && !e.stale);
     assert!(
         (e.vel_mps - DVec3::new(20.0, 0.0, 0.0)).length() < 0.5,
@@ -105,6 +109,10 @@ fn tracks_a_sharp_90_degree_turn_within_2_s() {
             );
         }
     }
+    eprintln!(
+        "sharp turn: worst heading error from 2 s after: {} deg",
+        worst_after_2s.to_degrees()
+    );
     // Heading within 5 degrees of north from 2 s after the corner on.
     assert!(
         worst_after_2s < 5f64.to_radians(),
@@ -178,6 +186,10 @@ fn noisy_reports_keep_the_heading_within_10_degrees_at_10_mps() {
         }
     }
     let rms_deg = (sum_sq / n as f64).sqrt().to_degrees();
+    eprintln!(
+        "noisy 10 m/s: worst {} deg, rms {rms_deg} deg",
+        worst.to_degrees()
+    );
     assert!(
         worst < 10f64.to_radians(),
         "worst {} deg, rms {rms_deg} deg",

@@ -203,7 +203,7 @@ fn points_on_the_top_ring_are_cut() {
         .map(|q| q.pos_m.z)
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(pts.iter().filter(|q| q.pos_m.z > top - 0.01).all(|q| q.cut));
-    assert_eq!(p.obstacles()[0].support(DVec3::Z).1, true);
+    assert!(p.obstacles()[0].support(DVec3::Z).1);
     assert_eq!(v[0].edges.over.offset_m, f64::INFINITY);
     // Its sides are real edges.
     assert!(v[0].edges.left.offset_m.is_finite());
@@ -277,4 +277,32 @@ fn an_obstacle_hidden_behind_another_is_cut_where_hidden() {
         "the box's visible part ends left of y = 0: {left}"
     );
     assert!(cut, "hidden by the sphere");
+}
+
+#[test]
+fn a_2d_lidar_knows_nothing_of_heights() {
+    // One ring at 0 deg (an rp-Lidar): the box's sides and face are seen, its
+    // top and bottom are not.
+    let pattern = Pattern {
+        elevation_deg: (0.0, 0.0),
+        ..Pattern::DEFAULT
+    };
+    let drone = DVec3::new(100.0, 0.0, 10.0);
+    let s = scan::scan(&pattern, 0.0, drone, &[exp1_box()]);
+    assert_eq!(s.ring_count, 1);
+    let mut p = Perception::new(PerceptionConfig::default());
+    p.update_scan(&s, &vehicle(0.0, drone, DVec3::ZERO));
+    let v = describe(
+        p.obstacles(),
+        drone,
+        &FollowFrame::from_heading(0.0),
+        R_DRONE,
+        D0,
+    );
+    assert_eq!(v.len(), 1);
+    assert!((v[0].a_m - 25.0).abs() < 0.01);
+    let e = &v[0].edges;
+    assert!(e.right.offset_m <= 4.0 && e.right.offset_m > 4.0 - AZ_SPACING_25_M);
+    assert_eq!(e.over.offset_m, f64::INFINITY);
+    assert_eq!(e.under.offset_m, f64::INFINITY);
 }

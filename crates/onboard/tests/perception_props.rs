@@ -72,28 +72,37 @@ fn scan() -> impl Strategy<Value = LidarScan> {
 }
 
 fn vehicle() -> impl Strategy<Value = VehicleState> {
-    (wild(0.0, 10.0), wild_vec(-20.0, 20.0), wild_vec(-20.0, 20.0)).prop_map(
-        |(t_s, pos_m, vel_mps)| VehicleState {
+    (
+        wild(0.0, 10.0),
+        wild_vec(-20.0, 20.0),
+        wild_vec(-20.0, 20.0),
+    )
+        .prop_map(|(t_s, pos_m, vel_mps)| VehicleState {
             t_s,
             pos_m,
             vel_mps,
             yaw_rad: 0.0,
-        },
-    )
+        })
 }
 
 fn geometry() -> impl Strategy<Value = Geometry> {
     prop_oneof![
         (wild_vec(-30.0, 30.0), wild(0.0, 5.0))
             .prop_map(|(center_m, radius_m)| Geometry::Sphere { center_m, radius_m }),
-        (wild_vec(-30.0, 30.0), wild_vec(-1.0, 1.0), wild(0.0, 5.0), wild(0.0, 5.0)).prop_map(
-            |(center_m, axis, radius_m, half_length_m)| Geometry::Cylinder {
-                center_m,
-                axis,
-                radius_m,
-                half_length_m
-            }
-        ),
+        (
+            wild_vec(-30.0, 30.0),
+            wild_vec(-1.0, 1.0),
+            wild(0.0, 5.0),
+            wild(0.0, 5.0)
+        )
+            .prop_map(
+                |(center_m, axis, radius_m, half_length_m)| Geometry::Cylinder {
+                    center_m,
+                    axis,
+                    radius_m,
+                    half_length_m
+                }
+            ),
         (wild_vec(-30.0, 30.0), wild_vec(0.0, 5.0), wild(-4.0, 4.0)).prop_map(
             |(center_m, half_extents_m, yaw_rad)| Geometry::Box {
                 center_m,

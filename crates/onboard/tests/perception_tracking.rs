@@ -194,6 +194,28 @@ fn sphere_crossing_at_3_mps_is_within_10_percent_after_1_s() {
 }
 
 #[test]
+fn noisy_scans_still_give_the_intruder_velocity_and_a_static_pole() {
+    // 5 cm range noise and 5 % dropped beams.
+    let mut noise = scan::Noise::new(7);
+    let mut p = Perception::new(PerceptionConfig::default());
+    let c = |t: f64| DVec3::new(25.0 - 3.0 * t, 0.0, 10.0);
+    let drone = DVec3::new(0.0, 0.0, 10.0);
+    for k in 0..21 {
+        let t = SCAN_PERIOD_S * k as f64;
+        let s = scan::scan(&Pattern::DEFAULT, t, drone, &[sphere_at(c(t)), pole()]);
+        let s = scan::degrade(s, &mut noise, 0.05, 0.05);
+        p.update_scan(&s, &vehicle(t, drone, DVec3::ZERO));
+        if k >= 10 {
+            let sphere = nearest_to(p.obstacles(), c(t));
+            let err = (sphere.vel_mps - DVec3::new(-3.0, 0.0, 0.0)).length();
+            assert!(err <= 0.3, "t {t}: {:?}", sphere.vel_mps);
+            let post = nearest_to(p.obstacles(), DVec3::new(20.0, 5.0, 10.0));
+            assert_eq!(post.vel_mps, DVec3::ZERO, "t {t}");
+        }
+    }
+}
+
+#[test]
 fn two_obstacles_keep_their_own_tracks() {
     let c = |t: f64| DVec3::new(20.0 - 3.0 * t, -3.0, 10.0);
     let hist = run(

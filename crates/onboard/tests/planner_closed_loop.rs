@@ -111,17 +111,28 @@ fn exp2_box_avoided_at_every_speed_turning_no_later_at_higher_speed() {
     let mut starts = Vec::new();
     for v in [5.0, 10.0, 15.0, 20.0] {
         let b = ground_box(137.5, 3.0, DVec3::new(25.0, 15.0, 15.0));
-        let setup = LoopSetup::new(v, 200.0 / v + 8.0, still(vec![b]));
+        let mut setup = LoopSetup::new(v, 200.0 / v + 8.0, still(vec![b]));
+        // Seen 40 m out at up to 22 m/s (the drone catching up), the box leaves
+        // under 2 s to brake and side-step 5.9 m at once: a vehicle limited to
+        // 5 m/s^2 in all does not make it; an Iris at 45 degrees (9.8 m/s^2) does.
+        setup.accel_h_mps2 = 9.8;
         let r = run(PlannerKind::Escape, &setup);
         assert!(!r.collided, "v {v}");
         assert!(r.min_clearance_m >= 0.8, "v {v}: {}", r.min_clearance_m);
         let start = turn_start_clearance_m(&r, 60.0, 125.0).unwrap_or(0.0);
         starts.push(start);
+        // Side-stepped right past the edge at y = -4.5 (goal line -5.9), without a large overshoot.
+        let min_y = r
+            .between(124.0, 152.0)
+            .map(|s| s.pos_m.y)
+            .fold(f64::INFINITY, f64::min);
+        println!("exp2 {v} m/s: largest offset {:.2} m", -min_y);
+        assert!((-7.5..=-5.0).contains(&min_y), "v {v}: {min_y}");
     }
     println!("exp2 turn-start clearance at 5/10/15/20 m/s: {starts:?}");
-    // At 5 m/s the turn starts about 5 * 2.58 = 13 m out; from 10 m/s on (the drone
-    // closes at 15 to 21 m/s while catching up) the 40 m sensing range binds.
-    assert!((11.0..16.0).contains(&starts[0]), "{starts:?}");
+    // At 5 m/s the turn starts about 5 * 3.08 = 15.4 m out; from 10 m/s on (the drone
+    // closes at 15 to 23 m/s while catching up) the 40 m sensing range binds.
+    assert!((13.5..18.0).contains(&starts[0]), "{starts:?}");
     for w in starts.windows(2) {
         assert!(w[1] >= w[0] - 0.5, "{starts:?}");
     }

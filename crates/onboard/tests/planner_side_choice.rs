@@ -68,15 +68,15 @@ fn activation_gap_m(
 fn exp1_box_is_side_stepped_to_the_right_without_altitude_change() {
     let ctx = PlannerContext::default();
     let obs = [tracked(1, exp1_box(), DVec3::ZERO)];
-    // 25 m before the face at x = 125 at 10 m/s: just inside the activation
-    // distance (26.1 m, see below), so not late: no braking.
+    // 25 m before the face at x = 125 at 10 m/s: inside the activation
+    // distance (31.1 m, see below), not late: no braking.
     let out = step(&ctx, &obs, DVec3::new(100.0, 0.0, 10.0), 10.0);
     assert_eq!(out.escape_case, EscapeCase::HeadOn);
     assert_eq!(out.escape_side, Side::Right);
     assert_eq!(out.status, Status::Escaping);
     let fs = out.forces.escape_mps.unwrap();
-    // L = 4 + d0 1 + r 0.3 + margin 0.1 = 5.4 m: 5 (1 - e^(-0.5 * 5.4)) = 4.664 m/s toward -y.
-    assert!((fs.y + 4.664).abs() < 1e-3, "{fs}");
+    // L = 4 + d0 1 + r 0.3 + margin 0.1 = 5.4 m: 5 (1 - e^(-1 * 5.4)) = 4.977 m/s toward -y.
+    assert!((fs.y + 4.977).abs() < 1e-3, "{fs}");
     assert_eq!(fs.z, 0.0);
     // Gating: no sideways attraction while the horizontal escape acts.
     assert_eq!(out.forces.attract_mps.unwrap().y, 0.0);
@@ -92,8 +92,8 @@ fn exp1_lying_cylinder_is_passed_over() {
     assert_eq!(out.escape_side, Side::Over);
     let fs = out.forces.escape_mps.unwrap();
     // Over: 5 + 1.4 = 6.4 m at 3 m/s beats sideways 12 + 1.4 = 13.4 m at 5 m/s.
-    // 3 (1 - e^(-0.5 * 6.4)) = 2.878 m/s up.
-    assert!((fs.z - 2.878).abs() < 1e-3 && fs.y == 0.0, "{fs}");
+    // 3 (1 - e^(-1 * 6.4)) = 2.995 m/s up.
+    assert!((fs.z - 2.995).abs() < 1e-3 && fs.y == 0.0, "{fs}");
 }
 
 #[test]
@@ -133,11 +133,11 @@ fn symmetric_pairs_give_no_escape_and_no_repulsion() {
 #[test]
 fn head_on_intruder_is_side_stepped_horizontally() {
     let ctx = PlannerContext::default();
-    // A drone-sized sphere (r 0.5) 12 m ahead at 10 m altitude, flying at us at 3 m/s;
+    // A drone-sized sphere (r 0.5) 14 m ahead at 10 m altitude, flying at us at 3 m/s;
     // we fly at 5 m/s: closing at 8 m/s. Side-step 0.5 + 1.4 = 1.9 m: sqrt(2 * 1.9 / 5)
-    // + 1 = 1.87 s, so due within 8 * 1.87 + 0.3 = 15.3 m at 8 m/s, 9.6 m at 5 m/s.
+    // + 1.5 = 2.37 s, so due within 8 * 2.37 + 0.3 = 19.3 m at 8 m/s, 12.2 m at 5 m/s.
     let s = Geometry::Sphere {
-        center_m: DVec3::new(112.5, 0.0, 10.0),
+        center_m: DVec3::new(114.5, 0.0, 10.0),
         radius_m: 0.5,
     };
     let obs = [tracked(9, s, DVec3::new(-3.0, 0.0, 0.0))];
@@ -200,10 +200,10 @@ fn activation_distance_grows_with_closing_speed() {
     let obs = [tracked(1, exp1_box(), DVec3::ZERO)];
     let g5 = activation_gap_m(&ctx, &obs, 125.0, 5.0);
     let g20 = activation_gap_m(&ctx, &obs, 125.0, 20.0);
-    // Time to side-step 5.4 m at 5 m/s from standing at 5 m/s^2, plus the 1 s margin:
-    // 5.4/5 + 0.5 + 1 = 2.58 s; the face is reached by the sphere (r 0.3).
+    // Time to side-step 5.4 m at 5 m/s from standing at 5 m/s^2, plus the 1.5 s margin:
+    // 5.4/5 + 0.5 + 1.5 = 3.08 s; the face is reached by the sphere (r 0.3).
     let t = side_step_time_s(5.4, 0.0, 5.0, 5.0) + EscapeParams::default().activation_margin_s;
-    assert!((t - 2.58).abs() < 1e-9);
+    assert!((t - 3.08).abs() < 1e-9);
     assert!((g5 - (5.0 * t + 0.3)).abs() <= 0.25, "g5 {g5}");
     assert!((g20 - (20.0 * t + 0.3)).abs() <= 0.25, "g20 {g20}");
     assert!(g20 > 3.9 * g5, "g5 {g5} g20 {g20}");
@@ -212,7 +212,7 @@ fn activation_distance_grows_with_closing_speed() {
 #[test]
 fn the_papers_literal_activation_starts_later() {
     // d1 <= a_m V_o / V_m with a_m = L = 5.4 m: 10.8 m at 10 m/s, where the timed rule
-    // starts at 10 (5.4/5 + 0.5 + 1) + 0.3 = 26.1 m.
+    // starts at 10 (5.4/5 + 0.5 + 1.5) + 0.3 = 31.1 m.
     let ctx = PlannerContext::default();
     let obs = [tracked(1, exp1_box(), DVec3::ZERO)];
     let params = EscapeParams {
@@ -239,5 +239,5 @@ fn the_papers_literal_activation_starts_later() {
     let gap = first.unwrap_or(0.0);
     assert!((gap - 10.8).abs() <= 0.11, "{gap}");
     let timed = activation_gap_m(&ctx, &obs, 125.0, 10.0);
-    assert!((timed - 26.1).abs() <= 0.25, "{timed}");
+    assert!((timed - 31.1).abs() <= 0.25, "{timed}");
 }

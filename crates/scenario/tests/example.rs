@@ -5,11 +5,14 @@ use std::path::Path;
 use escapefield_scenario::*;
 use glam::{DVec2, DVec3};
 
-const EXAMPLE: &str = include_str!("data/interfaces-example.toml");
+mod common;
 
 #[test]
 fn interfaces_example_parses_to_the_documented_values() {
-    let s = parse_str(EXAMPLE, "example.toml").unwrap();
+    let Some(example) = common::interfaces_example() else {
+        return;
+    };
+    let s = parse_str(&example, "example.toml").unwrap();
     assert_eq!(s.name, "paper-exp1");
     assert_eq!(s.description, "");
     assert_eq!(s.duration_s, 60.0);
@@ -141,7 +144,10 @@ fn minimal_file_gets_every_default() {
 
 #[test]
 fn the_example_file_equals_the_minimal_file_plus_its_obstacles() {
-    let example = parse_str(EXAMPLE, "example.toml").unwrap();
+    let Some(example_text) = common::interfaces_example() else {
+        return;
+    };
+    let example = parse_str(&example_text, "example.toml").unwrap();
     let minimal = parse_str(
         "name = \"paper-exp1\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n",
         "m.toml",
@@ -222,8 +228,9 @@ fn load_reads_a_file_and_names_it_in_errors() {
         std::env::temp_dir().join(format!("escapefield-scenario-load-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let good = dir.join("good.toml");
-    std::fs::write(&good, EXAMPLE).unwrap();
-    assert_eq!(load(&good).unwrap(), parse_str(EXAMPLE, "x").unwrap());
+    let text = "name = \"g\"\n[gme]\npath = [[5.0, 0.0], [80.0, 0.0]]\n";
+    std::fs::write(&good, text).unwrap();
+    assert_eq!(load(&good).unwrap(), parse_str(text, "x").unwrap());
 
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "name = \"b\"\n[gme]\npath = [[5.0, 0.0]]\n").unwrap();

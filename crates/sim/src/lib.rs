@@ -1,10 +1,17 @@
 //! The fixed-step simulation loop: scenario → world → sensor → perception →
 //! planner → vehicle → log.
 //!
-//! [`run`] flies one scenario with one planner and returns its [`log::RunLog`];
-//! the metrics, files and figures are made from that log by `escapefield-eval`.
+//! [`Simulation`] is the world around the drone (obstacles, GME, wind,
+//! vehicle, lidar, collisions) with no on-board code in it; [`run`] flies one
+//! scenario with one on-board planner through it and returns its
+//! [`log::RunLog`]. The metrics, files and figures are made from that log by
+//! `escapefield-eval`.
 
 pub mod log;
 mod runner;
+mod world_sim;
 
-pub use runner::{run, SimError, PHYSICS_DT_S};
+pub use runner::{follow_config, make_planner, run, vehicle_limits, SimError};
+pub use world_sim::{
+    steps_per, stream_seed, Simulation, CLIMB_DONE_MARGIN_M, PHYSICS_DT_S,
+};

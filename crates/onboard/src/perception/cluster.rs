@@ -15,10 +15,10 @@ use glam::DVec3;
 use super::obstacle::SUPPORT_TIE_M;
 use super::{LidarScan, PerceptionConfig, SurfacePoint};
 
-/// Beam kinds in the scratch grid.
-const NO_RETURN: u8 = 0;
-const GROUND: u8 = 1;
-const POINT: u8 = 2;
+/// Labels of the beams in the scratch grid that are not (yet) in a cluster.
+const NO_RETURN: u32 = u32::MAX;
+const GROUND: u32 = u32::MAX - 1;
+const UNLABELED: u32 = u32::MAX - 2;
 
 /// Per-point flags.
 const F_CUT: u8 = 1;
@@ -29,9 +29,17 @@ const F_BOUNDARY: u8 = 4;
 const F_SIDE_CUT: u8 = 8;
 /// Kept when the cluster is thinned (an extreme or the nearest point).
 const F_KEEP: u8 = 16;
+/// On the ring at the upper / lower edge of the field of view: the
+/// obstacle may go on above / below it.
+const F_TOP: u8 = 32;
+const F_BOTTOM: u8 = 64;
 
 /// Beam angle assumed where the scan's directions do not give one, rad (3 deg).
 const FALLBACK_BEAM_ANGLE_RAD: f64 = 0.052;
+
+/// Returns beyond this are not lidar returns, whatever the scan's stated
+/// maximum range, m (10 km).
+const MAX_PLAUSIBLE_RANGE_M: f64 = 1e4;
 
 /// Points within this height of the drone's altitude, beyond its corridor's
 /// half-width, are never thinned away (the corridor test needs them), m.
@@ -46,9 +54,6 @@ const RANGE_CUT_BEAMS: f64 = 2.0;
 /// cluster, m (well below the corridor's 2.6 m width, so that a face across
 /// the corridor keeps a point in it).
 const BAND_SPACING_M: f64 = 0.5;
-
-/// Label of a beam not (yet) in a cluster.
-const UNLABELED: u32 = u32::MAX;
 
 /// One obstacle as one scan sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,18 +79,30 @@ pub(crate) struct Cluster {
     pub side_cut: bool,
 }
 
+/// A beam of the cluster being grown: where it is in the grid, its point
+/// and range, and its flags.
+#[derive(Debug, Clone, Copy, Default)]
+struct Member {
+    pos_m: DVec3,
+    range_m: f64,
+    ring: u32,
+    az: u32,
+    flags: u8,
+}
+
 /// Buffers reused from scan to scan.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scratch {
-    pts: Vec<DVec3>,
-    range: Vec<f64>,
-    kind: Vec<u8>,
+    /// Per beam: its cluster, or NO_RETURN, GROUND or UNLABELED (a point not
+    /// yet in a cluster).
     label: Vec<u32>,
-    flags: Vec<u8>,
-    stack: Vec<u32>,
-    members: Vec<u32>,
+    /// Flood-fill stack: beam index, ring, azimuth step.
+    stack: Vec<(u32, u32, u32)>,
+    /// The cluster being grown.
+    members: Vec<Member>,
     az_chord: Vec<f64>,
     el_chord: Vec<f64>,
+    /// Sine and cosine of the beam angles.
     az_sc: Vec<(f64, f64)>,
     el_sc: Vec<(f64, f64)>,
 }
@@ -101,7 +118,7 @@ fn chord(a: DVec3, b: DVec3) -> f64 {
     }
 }
 
-/// Clusters `scan`, taken from `origin_m`.
+/// Clusters `scan`, taken from `origin_m` (finite).
 pub(crate) fn cluster_scan(
     cfg: &PerceptionConfig,
     scan: &LidarScan,
@@ -114,13 +131,13 @@ pub(crate) fn cluster_scan(
     }
     let n_ring = scan.ring_count.min(scan.beams.len() / n_az);
     let n = n_ring * n_az;
-    if n == 0 {
+    if n == 0 || n >= UNLABELED as usize {
         return Vec::new();
     }
     let max_range = if scan.max_range_m.is_finite() && scan.max_range_m > 0.0 {
-        scan.max_range_m
+        scan.max_range_m.min(MAX_PLAUSIBLE_RANGE_M)
     } else {
-        f64::INFINITY
+        MAX_PLAUSIBLE_RANGE_M
     };
     let gap = if cfg.cluster_gap_m.is_finite() {
         cfg.cluster_gap_m.max(0.0)
@@ -161,15 +178,15 @@ pub(crate) fn cluster_scan(
     };
     let max_az_chord = s.az_chord.iter().copied().fold(0.0f64, f64::max);
     let range_cut_from = max_range - (gap + RANGE_CUT_BEAMS * max_range * max_az_chord);
-    let gap2 = gap * gap;
-    // Same surface: closer than the gap, or the line between the two points
-    // makes at least the minimum angle with the farther beam (Bogoslavskyi &
-    // Stachniss 2016); the sine and cosine of the beam angle from its chord.
     let sin_cos = |c: f64| (c * (1.0 - 0.25 * c * c).max(0.0).sqrt(), 1.0 - 0.5 * c * c);
     s.az_sc.clear();
     s.az_sc.extend(s.az_chord.iter().map(|&c| sin_cos(c)));
     s.el_sc.clear();
     s.el_sc.extend(s.el_chord.iter().map(|&c| sin_cos(c)));
+    let gap2 = gap * gap;
+    // Same surface: closer than the gap, or the line between the two points
+    // makes at least the minimum angle with the farther beam (Bogoslavskyi &
+    // Stachniss 2016).
     let same = |pi: DVec3, ri: f64, pj: DVec3, rj: f64, (sin, cos): (f64, f64)| {
         if (pi - pj).length_squared() <= gap2 {
             return true;
@@ -178,93 +195,108 @@ pub(crate) fn cluster_scan(
         let den = far - near * cos;
         den <= 0.0 || near * sin >= tan_min * den
     };
+    // A beam's point and range (valid where its kind is not NO_RETURN).
+    let point = |j: usize| {
+        let b = &beams[j];
+        (origin_m + b.dir_world * b.range_m, b.range_m)
+    };
 
-    // Beams to points.
-    s.pts.clear();
-    s.pts.resize(n, DVec3::ZERO);
-    s.range.clear();
-    s.range.resize(n, f64::INFINITY);
-    s.kind.clear();
-    s.kind.resize(n, NO_RETURN);
-    for (i, b) in beams.iter().enumerate() {
-        let r = b.range_m;
-        if r > 0.0 && r <= max_range && r.is_finite() {
-            let p = origin_m + b.dir_world * r;
-            if p.is_finite() {
-                s.pts[i] = p;
-                s.range[i] = r;
-                s.kind[i] = if p.z < ground { GROUND } else { POINT };
-            }
-        }
-    }
+    // Labels of the beams: no return, ground, or a point of an obstacle.
     s.label.clear();
-    s.label.resize(n, UNLABELED);
-    s.flags.clear();
-    s.flags.resize(n, 0);
+    s.label.extend(beams.iter().map(|b| {
+        let r = b.range_m;
+        // A direction that is not unit (or not finite) is a corrupt beam.
+        let unit = (b.dir_world.length_squared() - 1.0).abs() < 0.01;
+        if r > 0.0 && r <= max_range && r.is_finite() && unit {
+            if origin_m.z + b.dir_world.z * r < ground {
+                GROUND
+            } else {
+                UNLABELED
+            }
+        } else {
+            NO_RETURN
+        }
+    }));
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;
     let mut clusters = Vec::new();
+    let wraps = scan.azimuth_wraps && n_az > 2;
+    // Whether the ring index grows upward (the rings' order is the sensor's).
+    let up_is_higher = beams[(n_ring - 1) * n_az].dir_world.z >= beams[0].dir_world.z;
     for seed in 0..n {
-        if s.kind[seed] != POINT || s.label[seed] != UNLABELED {
+        if s.label[seed] != UNLABELED {
             continue;
         }
         let id = clusters.len() as u32;
         s.label[seed] = id;
         s.stack.clear();
-        s.stack.push(seed as u32);
+        s.stack
+            .push((seed as u32, (seed / n_az) as u32, (seed % n_az) as u32));
         s.members.clear();
-        while let Some(i) = s.stack.pop() {
-            let i = i as usize;
-            s.members.push(i as u32);
-            let (ring, az) = (i / n_az, i % n_az);
-            let (pi, ri) = (s.pts[i], s.range[i]);
+        while let Some((i, ring, az)) = s.stack.pop() {
+            let (i, ring, az) = (i as usize, ring as usize, az as usize);
+            let (pi, ri) = point(i);
             let mut flags = 0u8;
-            // (neighbour index or None at the grid's edge, beam angle)
+            // Neighbours: (beam index, ring, azimuth step).
             let left = if az > 0 {
-                Some(i - 1)
-            } else if scan.azimuth_wraps && n_az > 2 {
-                Some(i + n_az - 1)
+                Some((i - 1, ring, az - 1))
+            } else if wraps {
+                Some((i + n_az - 1, ring, n_az - 1))
             } else {
                 None
             };
             let right = if az + 1 < n_az {
-                Some(i + 1)
-            } else if scan.azimuth_wraps && n_az > 2 {
-                Some(i + 1 - n_az)
+                Some((i + 1, ring, az + 1))
+            } else if wraps {
+                Some((i + 1 - n_az, ring, 0))
             } else {
                 None
             };
-            let down = (ring > 0).then(|| i - n_az);
-            let up = (ring + 1 < n_ring).then_some(i + n_az);
+            let down = (ring > 0).then(|| (i - n_az, ring - 1, az));
+            let up = (ring + 1 < n_ring).then_some((i + n_az, ring + 1, az));
             let el_down = if ring > 0 {
                 s.el_sc[ring - 1]
             } else {
                 (0.0, 1.0)
             };
             let el_up = s.el_sc.get(ring).copied().unwrap_or((0.0, 1.0));
-            // (neighbour, sine and cosine of the beam angle, whether it is an
-            // azimuth neighbour)
+            // (neighbour, sine and cosine of the beam angle, what its absence
+            // at the grid's edge means)
             let nbrs = [
-                (left, s.az_sc[ring], true),
-                (right, s.az_sc[ring], true),
-                (down, el_down, false),
-                (up, el_up, false),
+                (left, s.az_sc[ring], F_CUT | F_SIDE_CUT),
+                (right, s.az_sc[ring], F_CUT | F_SIDE_CUT),
+                (down, el_down, if up_is_higher { F_BOTTOM } else { F_TOP }),
+                (up, el_up, if up_is_higher { F_TOP } else { F_BOTTOM }),
             ];
-            for (nb, beam_angle, azimuth) in nbrs {
-                let Some(j) = nb else {
-                    flags |= F_CUT | F_BOUNDARY;
-                    if azimuth {
-                        flags |= F_SIDE_CUT;
-                    }
+            for (nb, beam_angle, edge_flags) in nbrs {
+                let Some((j, ring_j, az_j)) = nb else {
+                    flags |= F_BOUNDARY | edge_flags;
                     continue;
                 };
-                match s.kind[j] {
-                    POINT => {
-                        let rj = s.range[j];
-                        if same(pi, ri, s.pts[j], rj, beam_angle) {
-                            if s.label[j] == UNLABELED {
+                let label_j = s.label[j];
+                match label_j {
+                    NO_RETURN => {
+                        flags |= F_BOUNDARY;
+                        if ri >= range_cut_from {
+                            // The surface runs on out of range.
+                            flags |= F_CUT | F_SIDE_CUT;
+                        }
+                    }
+                    GROUND => {
+                        flags |= F_BOUNDARY;
+                        let (pj, rj) = point(j);
+                        if rj < ri || same(pi, ri, pj, rj, beam_angle) {
+                            // It stands on the ground, or the ground hides its lower part.
+                            flags |= F_CONTACT;
+                        }
+                    }
+                    _ if label_j == id => {}
+                    _ => {
+                        let (pj, rj) = point(j);
+                        if same(pi, ri, pj, rj, beam_angle) {
+                            if label_j == UNLABELED {
                                 s.label[j] = id;
-                                s.stack.push(j as u32);
+                                s.stack.push((j as u32, ring_j as u32, az_j as u32));
                             }
                         } else {
                             flags |= F_BOUNDARY;
@@ -274,35 +306,31 @@ pub(crate) fn cluster_scan(
                             }
                         }
                     }
-                    GROUND => {
-                        flags |= F_BOUNDARY;
-                        let rj = s.range[j];
-                        if rj < ri || same(pi, ri, s.pts[j], rj, beam_angle) {
-                            // It stands on the ground, or the ground hides its lower part.
-                            flags |= F_CONTACT;
-                        }
-                    }
-                    _ => {
-                        flags |= F_BOUNDARY;
-                        if ri >= range_cut_from {
-                            // The surface runs on out of range.
-                            flags |= F_CUT | F_SIDE_CUT;
-                        }
-                    }
                 }
             }
-            s.flags[i] = flags;
+            s.members.push(Member {
+                pos_m: pi,
+                range_m: ri,
+                ring: ring as u32,
+                az: az as u32,
+                flags,
+            });
         }
-        clusters.push(build_cluster(cfg, s, n_az, origin_m, band, (max_az_chord, max_el_chord)));
+        clusters.push(build_cluster(
+            cfg,
+            s,
+            origin_m,
+            band,
+            (max_az_chord, max_el_chord),
+        ));
     }
     clusters
 }
 
-/// The cluster of the beams in `s.members`.
+/// The cluster of `s.members`.
 fn build_cluster(
     cfg: &PerceptionConfig,
     s: &mut Scratch,
-    n_az: usize,
     origin_m: DVec3,
     band_m: f64,
     chords: (f64, f64),
@@ -310,27 +338,44 @@ fn build_cluster(
     let count = s.members.len();
     let mut sum = DVec3::ZERO;
     let mut range_sum = 0.0;
-    let mut nearest = s.members[0] as usize;
+    let mut nearest = (f64::INFINITY, 0usize);
     let mut n_contact = 0usize;
     let mut side_cut = false;
     // Per axis: extremes over all points and over the points not cut, with
-    // the beams that reach them (kept when thinning).
+    // the members that reach them (kept when thinning).
     let mut lo = [(f64::INFINITY, usize::MAX); 3];
     let mut hi = [(f64::NEG_INFINITY, usize::MAX); 3];
     let mut lo_known = [(f64::INFINITY, usize::MAX); 3];
     let mut hi_known = [(f64::NEG_INFINITY, usize::MAX); 3];
-    for &i in &s.members {
-        let i = i as usize;
-        let p = s.pts[i].to_array();
-        let f = s.flags[i];
-        sum += s.pts[i];
-        range_sum += s.range[i];
-        if s.range[i] < s.range[nearest] {
-            nearest = i;
+    // A point on the top (bottom) ring stands for the obstacle going on
+    // upward (downward) beyond the field of view: a cut point one ring
+    // spacing above (below) it, where the next ring would have looked,
+    // carries that, so that the point itself still gives a known extent
+    // sideways (for a 2-D lidar every point is on both).
+    // (Nothing is below the ground.)
+    let virtual_z = |m: &Member, sign: f64| (m.pos_m.z + sign * m.range_m * chords.1).max(0.0);
+    for (i, m) in s.members.iter().enumerate() {
+        if m.flags & F_TOP != 0 {
+            let z = virtual_z(m, 1.0);
+            if z > hi[2].0 {
+                hi[2] = (z, usize::MAX);
+            }
         }
-        n_contact += usize::from(f & F_CONTACT != 0);
-        side_cut |= f & F_SIDE_CUT != 0;
-        let known = f & F_CUT == 0;
+        if m.flags & F_BOTTOM != 0 {
+            let z = virtual_z(m, -1.0);
+            if z < lo[2].0 {
+                lo[2] = (z, usize::MAX);
+            }
+        }
+        let p = m.pos_m.to_array();
+        sum += m.pos_m;
+        range_sum += m.range_m;
+        if m.range_m < nearest.0 {
+            nearest = (m.range_m, i);
+        }
+        n_contact += usize::from(m.flags & F_CONTACT != 0);
+        side_cut |= m.flags & F_SIDE_CUT != 0;
+        let known = m.flags & F_CUT == 0;
         for k in 0..3 {
             if p[k] < lo[k].0 {
                 lo[k] = (p[k], i);
@@ -347,11 +392,11 @@ fn build_cluster(
         }
     }
     for &(_, i) in lo.iter().chain(&hi).chain(&lo_known).chain(&hi_known) {
-        if i != usize::MAX {
-            s.flags[i] |= F_KEEP;
+        if let Some(m) = s.members.get_mut(i) {
+            m.flags |= F_KEEP;
         }
     }
-    s.flags[nearest] |= F_KEEP;
+    s.members[nearest.1].flags |= F_KEEP;
     let centroid_m = sum / count as f64;
     let mean_range = range_sum / count as f64;
     let spacing_m = (mean_range * chords.0, mean_range * chords.1);
@@ -360,44 +405,57 @@ fn build_cluster(
     // the beam grid, which holds its silhouette and its cut points; the
     // nearest point; the extremes) and a sub-lattice of the rest: every
     // `stride`-th beam in both directions, and near the drone's altitude,
-    // where the corridor test needs them, at about BAND_SPACING_M.
+    // where the corridor test needs them, at about BAND_SPACING_M. Strides
+    // are powers of two, so that the lattice tests are bit masks.
     let cap = cfg.max_points_per_cluster.max(1);
-    let stride = if count <= cap {
-        1
+    let stride_mask = if count <= cap {
+        0
     } else {
-        ((2.0 * count as f64 / cap as f64).sqrt().ceil() as usize).max(2)
+        ((2.0 * count as f64 / cap as f64).sqrt().ceil() as u32)
+            .max(2)
+            .next_power_of_two()
+            - 1
     };
-    let mut points = Vec::with_capacity(if stride == 1 { count } else { 2 * cap } + n_contact);
-    for &i in &s.members {
-        let i = i as usize;
-        let p = s.pts[i];
-        let f = s.flags[i];
-        let keep = stride == 1 || f & (F_BOUNDARY | F_KEEP) != 0 || {
-            let (ring, az) = (i / n_az, i % n_az);
-            (ring % stride == 0 && az % stride == 0)
-                || ((p.z - origin_m.z).abs() <= band_m && {
-                    let el = s
-                        .el_chord
-                        .get(ring)
-                        .copied()
-                        .unwrap_or(FALLBACK_BEAM_ANGLE_RAD);
-                    let r = s.range[i];
-                    // Truncating casts: floor, saturating, NaN to 0.
-                    let k_az = ((BAND_SPACING_M / (r * s.az_chord[ring])) as usize).clamp(1, 64);
-                    let k_el = ((BAND_SPACING_M / (r * el)) as usize).clamp(1, 64);
-                    ring % k_el == 0 && az % k_az == 0
-                })
-        };
+    let pow2_floor = |x: f64| -> u32 {
+        // Truncating cast: floor, saturating, NaN to 0.
+        let k = (x as u32).clamp(1, 64);
+        1 << (31 - k.leading_zeros())
+    };
+    let mut points = Vec::with_capacity(if stride_mask == 0 { count } else { 2 * cap } + n_contact);
+    for m in &s.members {
+        let (ring, az, f) = (m.ring, m.az, m.flags);
+        let keep = stride_mask == 0
+            || f & (F_BOUNDARY | F_KEEP) != 0
+            || (ring & stride_mask == 0 && az & stride_mask == 0)
+            || ((m.pos_m.z - origin_m.z).abs() <= band_m && {
+                let el = s
+                    .el_chord
+                    .get(ring as usize)
+                    .copied()
+                    .unwrap_or(FALLBACK_BEAM_ANGLE_RAD);
+                let spacing_per_m = BAND_SPACING_M / m.range_m;
+                let k_az = pow2_floor(spacing_per_m / s.az_chord[ring as usize]);
+                let k_el = pow2_floor(spacing_per_m / el);
+                ring & (k_el - 1) == 0 && az & (k_az - 1) == 0
+            });
         if !keep {
             continue;
         }
         points.push(SurfacePoint {
-            pos_m: p,
+            pos_m: m.pos_m,
             cut: f & F_CUT != 0,
         });
+        for (flag, sign) in [(F_TOP, 1.0), (F_BOTTOM, -1.0)] {
+            if f & flag != 0 {
+                points.push(SurfacePoint {
+                    pos_m: DVec3::new(m.pos_m.x, m.pos_m.y, virtual_z(m, sign)),
+                    cut: true,
+                });
+            }
+        }
         if f & F_CONTACT != 0 {
             points.push(SurfacePoint {
-                pos_m: DVec3::new(p.x, p.y, 0.0),
+                pos_m: DVec3::new(m.pos_m.x, m.pos_m.y, 0.0),
                 cut: false,
             });
         }

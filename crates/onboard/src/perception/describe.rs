@@ -5,8 +5,9 @@ use std::f64::consts::FRAC_PI_2;
 
 use glam::{DVec2, DVec3};
 
+use super::obstacle::SUPPORT_TIE_M;
 use super::view::{Edge, ObstacleView, SideEdges};
-use super::{ObstacleShape, TrackedObstacle};
+use super::{ObstacleShape, SurfacePoint, TrackedObstacle};
 use crate::follow::FollowFrame;
 use crate::geometry::Geometry;
 
@@ -216,36 +217,24 @@ fn exact_gap(a: &Geometry, b: &Geometry) -> f64 {
 /// The description of one obstacle, or `None` if it has no points or gives
 /// a non-finite value.
 fn single(o: &TrackedObstacle, drone_m: DVec3, frame: &FollowFrame, w: f64) -> Option<Single> {
-    let (lo_m, hi_m) = o.aabb()?;
-    let nearest_m = o.nearest_point(drone_m);
-    let d1_m = (nearest_m - drone_m).length();
-    let a_m = match &o.shape {
-        ObstacleShape::Exact(g) => corridor_entry_exact(g, drone_m, frame, w),
-        ObstacleShape::Points(pts) => {
-            let mut a = f64::INFINITY;
-            for p in pts {
-                let r = frame.to_frame(p.pos_m - drone_m);
-                if r.x >= 0.0 && r.y.abs() <= w && r.z.abs() <= w {
-                    a = a.min(r.x);
+    let (nearest_m, a_m, edges, lo_m, hi_m) = match &o.shape {
+        ObstacleShape::Exact(g) => {
+            let (lo_m, hi_m) = g.aabb();
+            let a_m = corridor_entry_exact(g, drone_m, frame, w);
+            let dirs = [frame.e_perp, -frame.e_perp, frame.e_z, -frame.e_z];
+            let edges = dirs.map(|dir| {
+                let x = g.support_point(dir, drone_m);
+                RawEdge {
+                    offset_m: (x - drone_m).dot(dir),
+                    along_m: (x - drone_m).dot(frame.e_par),
+                    cut: false,
                 }
-            }
-            a
+            });
+            (g.nearest_point(drone_m), a_m, edges, lo_m, hi_m)
         }
+        ObstacleShape::Points(pts) => points_single(pts, drone_m, frame, w)?,
     };
-    let dirs = [frame.e_perp, -frame.e_perp, frame.e_z, -frame.e_z];
-    let mut edges = [RawEdge {
-        offset_m: 0.0,
-        along_m: 0.0,
-        cut: false,
-    }; 4];
-    for (e, dir) in edges.iter_mut().zip(dirs) {
-        let (x, cut) = o.support_point(dir, drone_m);
-        *e = RawEdge {
-            offset_m: (x - drone_m).dot(dir),
-            along_m: (x - drone_m).dot(frame.e_par),
-            cut,
-        };
-    }
+    let d1_m = (nearest_m - drone_m).length();
     let finite = nearest_m.is_finite()
         && d1_m.is_finite()
         && !a_m.is_nan()
@@ -260,6 +249,67 @@ fn single(o: &TrackedObstacle, drone_m: DVec3, frame: &FollowFrame, w: f64) -> O
         lo_m,
         hi_m,
     })
+}
+
+/// [`single`] for a point cluster, in two passes over its points: the
+/// nearest point, the corridor entry, the bounds and the largest offset to
+/// each side (over all points and over those not cut); then, for each side,
+/// of the points that tie for it the one nearest to the drone.
+#[allow(clippy::type_complexity)]
+fn points_single(
+    pts: &[SurfacePoint],
+    drone_m: DVec3,
+    frame: &FollowFrame,
+    w: f64,
+) -> Option<(DVec3, f64, [RawEdge; 4], DVec3, DVec3)> {
+    if pts.is_empty() {
+        return None;
+    }
+    let mut nearest = (f64::INFINITY, pts[0].pos_m);
+    let mut a_m = f64::INFINITY;
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    // left, right, over, under
+    let mut max_all = [f64::NEG_INFINITY; 4];
+    let mut max_known = [f64::NEG_INFINITY; 4];
+    for p in pts {
+        let rel = p.pos_m - drone_m;
+        let d2 = rel.length_squared();
+        if d2 < nearest.0 {
+            nearest = (d2, p.pos_m);
+        }
+        lo = lo.min(p.pos_m);
+        hi = hi.max(p.pos_m);
+        let r = frame.to_frame(rel);
+        if r.x >= 0.0 && r.y.abs() <= w && r.z.abs() <= w {
+            a_m = a_m.min(r.x);
+        }
+        let side = [r.y, -r.y, r.z, -r.z];
+        for k in 0..4 {
+            max_all[k] = max_all[k].max(side[k]);
+            if !p.cut {
+                max_known[k] = max_known[k].max(side[k]);
+            }
+        }
+    }
+    let mut best = [(f64::INFINITY, 0.0f64); 4]; // (distance^2, along) of the tie-break point
+    for p in pts {
+        let rel = p.pos_m - drone_m;
+        let r = frame.to_frame(rel);
+        let side = [r.y, -r.y, r.z, -r.z];
+        let d2 = rel.length_squared();
+        for k in 0..4 {
+            if side[k] >= max_all[k] - SUPPORT_TIE_M && d2 < best[k].0 {
+                best[k] = (d2, r.x);
+            }
+        }
+    }
+    let edges: [RawEdge; 4] = std::array::from_fn(|k| RawEdge {
+        offset_m: max_all[k],
+        along_m: best[k].1,
+        cut: max_known[k] < max_all[k] - SUPPORT_TIE_M,
+    });
+    Some((nearest.1, a_m, edges, lo, hi))
 }
 
 fn group_view(

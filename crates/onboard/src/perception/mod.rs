@@ -78,7 +78,12 @@ pub struct SurfacePoint {
 pub enum ObstacleShape {
     /// Exact geometry (the `oracle` sensor).
     Exact(Geometry),
-    /// Lidar surface points of one cluster.
+    /// Lidar surface points of one cluster (thinned when large). Besides the
+    /// measured points: where the cluster reaches down to the ground (or the
+    /// ground hides its lower part), a footprint point at z = 0 below its
+    /// lowest points; above (below) each point on the top (bottom) ring of
+    /// the field of view, a `cut` point one ring spacing further, where the
+    /// obstacle may go on.
     Points(Vec<SurfacePoint>),
 }
 
@@ -222,6 +227,12 @@ impl Perception {
     }
 
     /// The settings in use.
+    ///
+    /// ```
+    /// use escapefield_onboard::perception::{Perception, PerceptionConfig};
+    /// let p = Perception::new(PerceptionConfig::default());
+    /// assert_eq!(p.config().ground_margin_m, 0.3);
+    /// ```
     pub fn config(&self) -> &PerceptionConfig {
         &self.cfg
     }
@@ -316,7 +327,8 @@ impl Perception {
             .collect();
     }
 
-    /// The current obstacles.
+    /// The current obstacles (see [`Perception::update_scan`] and
+    /// [`Perception::update_exact`] for examples).
     pub fn obstacles(&self) -> &[TrackedObstacle] {
         &self.obstacles
     }

@@ -100,8 +100,7 @@ impl Track {
                 v[k] = 0.0;
             }
         }
-        let seen = self.hits >= cfg.min_track_hits
-            && self.consistent + 1 >= cfg.min_track_hits;
+        let seen = self.hits >= cfg.min_track_hits && self.consistent + 1 >= cfg.min_track_hits;
         let fast = v.length() > self.static_below_mps;
         // A point sliding along a surface seen at grazing incidence moves
         // with the sensor: an apparent velocity near the sensor's is that.

@@ -9,7 +9,7 @@
 //! "Introduction to Autonomous Mobile Robots", sec. 6.2). `rho` is the
 //! clearance from the collision sphere. Khatib's field is for a fixed goal: no
 //! velocity feed-forward of the moving goal (that is the later "velocity
-//! potential" of the paper's ref. [19], not the general APF).
+//! potential" of the paper's ref. \[19\], not the general APF).
 
 use glam::DVec3;
 use serde::Deserialize;

@@ -76,14 +76,15 @@ pub struct AttractionGains {
 }
 
 impl Default for AttractionGains {
-    /// k_par = 25 m/s, c = 0.1 (method.md: about 16 m behind at 20 m/s); sideways
+    /// k_par = 25 m/s, c1 = 0.1/m (method.md: about 16 m behind at 20 m/s), c2 =
+    /// 0.03 s/m (catches up at 20.9 m/s behind a 15 m/s GME, where 0.1 gives 18.2); sideways
     /// 5 m/s with c = 0.2 (k c = 1/s: a 1 s rejoin time constant); vertically 3 m/s
     /// (the climb speed) with c = 0.5; no feed-forward (the paper's form).
     fn default() -> Self {
         AttractionGains {
             k_par_mps: 25.0,
             c_q_par_per_m: 0.1,
-            c_v_par_s_per_m: 0.1,
+            c_v_par_s_per_m: 0.03,
             k_perp_mps: 5.0,
             c_q_perp_per_m: 0.2,
             c_v_perp_s_per_m: 0.2,

@@ -1,4 +1,4 @@
-//! `dapf`: D-APF as the paper describes its ref. [20] (whose text is not at hand):
+//! `dapf`: D-APF as the paper describes its ref. \[20\] (whose text is not at hand):
 //! the exponential attraction of Eq. 1 without gating, and an exponential
 //! repulsion of Eq. 2's form acting from a larger influence distance, which
 //! resolves an obstacle ahead by changing altitude: for an obstacle whose nearest

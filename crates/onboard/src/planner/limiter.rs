@@ -11,9 +11,8 @@
 
 use glam::DVec3;
 
-/// A horizontal setpoint component that slows toward zero, and every horizontal
-/// component while the planner brakes or is in an emergency, may change this
-/// many times faster than `max_accel_mps2` allows; the vehicle's own limit then
+/// A horizontal setpoint component that slows toward zero may change this many
+/// times faster than `max_accel_mps2` allows; the vehicle's own limit then
 /// decides (a quadrotor at 45 degrees of tilt manages about 9.8 m/s^2). PX4
 /// likewise brakes harder (`MPC_ACC_HOR_MAX`, 5 m/s^2) than it speeds up
 /// (`MPC_ACC_HOR`, 3 m/s^2). At 20 m/s a stop at 5 m/s^2 takes 40 m, the whole
@@ -79,6 +78,38 @@ impl SetpointLimiter {
         self.last_mps = Some(DVec3::new(fin(vel_mps.x), fin(vel_mps.y), fin(vel_mps.z)));
     }
 
+    /// Keeps the last setpoint within `max_lead_mps` of the vehicle's velocity
+    /// `vel_mps` on each horizontal axis of the heading `heading_rad` (m/s, rad):
+    /// a setpoint the vehicle cannot follow (it brakes or turns slower than the
+    /// setpoint changes) is not wound up further. Non-finite input is ignored.
+    ///
+    /// ```
+    /// use escapefield_onboard::planner::SetpointLimiter;
+    /// use glam::DVec3;
+    /// let mut lim = SetpointLimiter::new(5.0, 20.0);
+    /// lim.reset(DVec3::new(2.0, 0.0, 0.0));      // the setpoint asks for 2 m/s,
+    /// lim.follow_vehicle(DVec3::new(10.0, 0.0, 0.0), 0.0, 2.5); // the vehicle still flies 10
+    /// let v = lim.step(DVec3::new(2.0, 0.0, 0.0));
+    /// assert!((v.x - 7.0).abs() < 1e-12);         // 7.5, then slowing by 0.5
+    /// ```
+    pub fn follow_vehicle(&mut self, vel_mps: DVec3, heading_rad: f64, max_lead_mps: f64) {
+        let (Some(last), true, true) =
+            (self.last_mps, vel_mps.is_finite(), heading_rad.is_finite())
+        else {
+            return;
+        };
+        if max_lead_mps.is_nan() || max_lead_mps < 0.0 {
+            return;
+        }
+        let (s, c) = heading_rad.sin_cos();
+        let (e_par, e_perp) = (DVec3::new(c, s, 0.0), DVec3::new(-s, c, 0.0));
+        let lead = last - vel_mps;
+        let par = lead.dot(e_par).clamp(-max_lead_mps, max_lead_mps);
+        let perp = lead.dot(e_perp).clamp(-max_lead_mps, max_lead_mps);
+        let h = vel_mps + e_par * par + e_perp * perp;
+        self.last_mps = Some(DVec3::new(h.x, h.y, last.z));
+    }
+
     /// Whether a starting setpoint is set.
     pub fn is_started(&self) -> bool {
         self.last_mps.is_some()
@@ -99,12 +130,11 @@ impl SetpointLimiter {
     /// assert!((v.z - 0.15).abs() < 1e-12);  // 3 m/s^2 / 20 Hz
     /// ```
     pub fn step(&mut self, target_mps: DVec3) -> DVec3 {
-        self.step_with(target_mps, 0.0, false)
+        self.step_with(target_mps, 0.0)
     }
 
     /// As [`step`](Self::step), limiting the components along and across the
-    /// heading `heading_rad` (rad, counter-clockwise from east), with every
-    /// horizontal change allowed [`BRAKE_ACCEL_FACTOR`] times larger when `braking`.
+    /// heading `heading_rad` (rad, counter-clockwise from east).
     ///
     /// ```
     /// use escapefield_onboard::planner::SetpointLimiter;
@@ -112,18 +142,11 @@ impl SetpointLimiter {
     /// let mut lim = SetpointLimiter::new(5.0, 20.0);
     /// lim.reset(DVec3::new(20.0, 0.0, 0.0));
     /// // Slowing down: twice the rate (10 m/s^2 / 20 Hz); speeding up sideways: once.
-    /// let v = lim.step_with(DVec3::new(0.0, -5.0, 0.0), 0.0, false);
+    /// let v = lim.step_with(DVec3::new(0.0, -5.0, 0.0), 0.0);
     /// assert!((v.x - 19.5).abs() < 1e-12 && (v.y + 0.25).abs() < 1e-12);
-    /// // Braking: every horizontal component at twice the rate (from 19.5 m/s on).
-    /// let v = lim.step_with(DVec3::new(0.0, -5.0, 0.0), 0.0, true);
-    /// assert!((v.x - 19.0).abs() < 1e-12 && (v.y + 0.75).abs() < 1e-12);
     /// ```
-    pub fn step_with(&mut self, target_mps: DVec3, heading_rad: f64, braking: bool) -> DVec3 {
-        let max_h = if braking {
-            self.max_step_h_mps * BRAKE_ACCEL_FACTOR
-        } else {
-            self.max_step_h_mps
-        };
+    pub fn step_with(&mut self, target_mps: DVec3, heading_rad: f64) -> DVec3 {
+        let max_h = self.max_step_h_mps;
         let heading = if heading_rad.is_finite() {
             heading_rad
         } else {

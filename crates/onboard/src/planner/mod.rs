@@ -135,29 +135,32 @@ pub trait Planner: Send {
     fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput;
 }
 
+pub mod apf;
 mod attraction;
+pub mod dapf;
+pub mod escape;
 mod follow;
 mod limiter;
 mod num;
 mod registry;
 mod relative;
+mod repulsion;
 mod supervisor;
 mod views;
 mod yaw;
 
+pub use apf::{ApfParams, ApfPlanner};
 pub use attraction::{attraction, exp_sat, split_sign_term, AttractionGains, Gates};
-pub use follow::{FollowParams, FollowPlanner};
-pub use limiter::SetpointLimiter;
+pub use dapf::{DapfParams, DapfPlanner};
+pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
+pub use follow::{FollowLaw, FollowParams, FollowPlanner};
+pub use limiter::{SetpointLimiter, BRAKE_ACCEL_FACTOR, VERTICAL_ACCEL_MPS2};
 pub use registry::{build_planner, PlannerContext, PlannerKind};
 pub use relative::RelativeState;
-pub use supervisor::{Law, LawOutput, Supervised, Supervisor};
-pub use views::obstacle_views;
-pub use yaw::face_gme_yaw;
-pub mod escape;
-mod repulsion;
-pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
 pub use repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
-pub mod apf;
-pub mod dapf;
-pub use apf::{ApfParams, ApfPlanner};
-pub use dapf::{DapfParams, DapfPlanner};
+pub use supervisor::{
+    Law, LawOutput, Supervised, Supervisor, ALTITUDE_BOUND_GAIN_PER_S, CLIMB_DONE_WITHIN_M,
+    HOLD_GAIN_PER_S, MAX_LEAD_S,
+};
+pub use views::obstacle_views;
+pub use yaw::{face_gme_yaw, FACE_GME_MIN_DIST_M};

@@ -25,7 +25,7 @@ pub enum PlannerKind {
     Escape,
     /// Eq. 1 alone: follows the GME, avoids nothing (the reference).
     Follow,
-    /// D-APF as the paper describes its ref. [20].
+    /// D-APF as the paper describes its ref. \[20\].
     Dapf,
     /// Khatib's general artificial potential field.
     Apf,

@@ -17,6 +17,10 @@ use crate::types::{Setpoint, VehicleLimits, VehicleState, YawMode};
 /// (the same rule as the run's metrics).
 pub const CLIMB_DONE_WITHIN_M: f64 = 0.5;
 
+/// The horizontal setpoint leads the vehicle's velocity by at most what
+/// `max_accel_mps2` gives in this time, per axis, s.
+pub const MAX_LEAD_S: f64 = 1.0;
+
 /// Gain of the position hold (climb and GME-stale), 1/s.
 pub const HOLD_GAIN_PER_S: f64 = 1.0;
 
@@ -186,17 +190,14 @@ impl Supervisor {
                 vel.z = lo;
             }
         }
-        let braking = matches!(out.status, Status::Braking | Status::Emergency);
         let heading = if gme.heading_rad.is_finite() {
             gme.heading_rad
         } else {
             0.0
         };
-        let vel = lim.clamp_velocity(self.limiter.step_with(
-            lim.clamp_velocity(vel),
-            heading,
-            braking,
-        ));
+        self.limiter
+            .follow_vehicle(v.vel_mps, heading, lim.max_accel_mps2 * MAX_LEAD_S);
+        let vel = lim.clamp_velocity(self.limiter.step_with(lim.clamp_velocity(vel), heading));
         let yaw_rad = match self.ctx.follow.yaw {
             YawMode::Keep => None,
             YawMode::FaceGme => {

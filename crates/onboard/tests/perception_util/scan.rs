@@ -135,3 +135,16 @@ impl Noise {
         (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 }
+
+/// The scan with Gaussian range noise of `std_m` and a `dropout` probability
+/// of a beam returning nothing, as the sensor's `noise_std_m` and `dropout`.
+pub fn degrade(mut scan: LidarScan, noise: &mut Noise, std_m: f64, dropout: f64) -> LidarScan {
+    for b in &mut scan.beams {
+        if noise.uniform() < dropout {
+            b.range_m = f64::INFINITY;
+        } else if b.range_m.is_finite() {
+            b.range_m += std_m * noise.normal();
+        }
+    }
+    scan
+}

@@ -90,10 +90,10 @@ impl Default for EscapeParams {
         EscapeParams {
             attraction: AttractionGains::default(),
             repulsion: RepulsionParams::default(),
-            c9_per_m: 0.5,
+            c9_per_m: 1.0,
             goal_margin_m: 0.1,
             activation: ActivationRule::Timed,
-            activation_margin_s: 1.0,
+            activation_margin_s: 1.5,
             k7_mps: 2.0,
             c10_per_m: 1.0,
             k9_mps: 2.0,
@@ -344,7 +344,13 @@ impl Law for EscapeLaw {
                 .map_or(f64::NAN, |e| e.offset_m + reach + p.goal_margin_m);
             let (speed, accel) = side_speed(lim, side);
             let dir = side_dir(&frame, side);
-            fs += dir * head_on_mps(remaining, speed, p.c9_per_m);
+            // L as it will be once the present sideways speed has carried the drone
+            // on for the reaction time (or until the face, if that comes first): the
+            // force winds down before the goal line, not after it, but never so early
+            // that the drone falls short at the face.
+            let t_face = s.time_to_reach_s(r);
+            let coast = vel.dot(dir).max(0.0) * p.brake_lag_s.min(t_face).max(0.0);
+            fs += dir * head_on_mps(remaining - coast, speed, p.c9_per_m);
             if is_horizontal(side) {
                 gates.perp = true;
             } else {

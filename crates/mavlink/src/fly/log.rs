@@ -1,0 +1,153 @@
+//! What `fly` writes with `--out DIR`: `fly.csv`, one row per setpoint sent
+//! (the planner's forces included), and `fly-summary.json` (counters,
+//! events, setpoint rate, why it stopped).
+
+use std::io::Write;
+use std::path::Path;
+
+use escapefield_onboard::planner::PlanOutput;
+use escapefield_onboard::types::{Setpoint, VehicleState};
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::codec::DecodeCounters;
+
+/// One row of `fly.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlyRow {
+    /// Autopilot time, s.
+    pub t_s: f64,
+    /// The vehicle state the setpoint was planned on.
+    pub vehicle: VehicleState,
+    /// The setpoint sent.
+    pub setpoint: Setpoint,
+    /// The planner's output, if the planner made the setpoint.
+    pub plan: Option<PlanOutput>,
+    /// Engage phase or failsafe in force ("engaged", "streaming", "gme-stale", ...).
+    pub mode: &'static str,
+    /// Estimated GME position, m (NaN-free: zero when none).
+    pub gme_m: DVec3,
+    /// Age of the newest GME report, s.
+    pub gme_age_s: f64,
+    /// Obstacles handed to the planner.
+    pub obstacles: usize,
+}
+
+/// The columns of `fly.csv`.
+pub const FLY_COLUMNS: &[&str] = &[
+    "t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "yaw_rad", "cmd_vx_mps",
+    "cmd_vy_mps", "cmd_vz_mps", "cmd_yaw_rad", "fa_x", "fa_y", "fa_z", "fr_x", "fr_y", "fr_z",
+    "fs_x", "fs_y", "fs_z", "escape_case", "escape_side", "status", "mode", "gme_x_m", "gme_y_m",
+    "gme_age_s", "obstacles",
+];
+
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.4}")
+    } else {
+        String::new()
+    }
+}
+
+fn vec3(v: Option<DVec3>) -> [String; 3] {
+    match v {
+        Some(v) => [num(v.x), num(v.y), num(v.z)],
+        None => [String::new(), String::new(), String::new()],
+    }
+}
+
+/// Writes `rows` as `fly.csv` at `path`.
+pub fn write_csv(rows: &[FlyRow], path: &Path) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
+    w.write_record(FLY_COLUMNS)?;
+    for r in rows {
+        let f = r.plan.map(|p| p.forces).unwrap_or_default();
+        let mut rec: Vec<String> = vec![
+            num(r.t_s),
+            num(r.vehicle.pos_m.x),
+            num(r.vehicle.pos_m.y),
+            num(r.vehicle.pos_m.z),
+            num(r.vehicle.vel_mps.x),
+            num(r.vehicle.vel_mps.y),
+            num(r.vehicle.vel_mps.z),
+            num(r.vehicle.yaw_rad),
+            num(r.setpoint.vel_mps.x),
+            num(r.setpoint.vel_mps.y),
+            num(r.setpoint.vel_mps.z),
+            r.setpoint.yaw_rad.map_or(String::new(), num),
+        ];
+        rec.extend(vec3(f.attract_mps));
+        rec.extend(vec3(f.repulse_mps));
+        rec.extend(vec3(f.escape_mps));
+        rec.push(r.plan.map_or(String::new(), |p| p.escape_case.to_string()));
+        rec.push(r.plan.map_or(String::new(), |p| p.escape_side.to_string()));
+        rec.push(r.plan.map_or(String::new(), |p| p.status.to_string()));
+        rec.push(r.mode.to_string());
+        rec.push(num(r.gme_m.x));
+        rec.push(num(r.gme_m.y));
+        rec.push(num(r.gme_age_s));
+        rec.push(r.obstacles.to_string());
+        w.write_record(&rec)?;
+    }
+    w.flush()
+}
+
+/// What `fly` counted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct FlyCounters {
+    /// Setpoints sent.
+    pub setpoints_sent: u64,
+    /// Messages from systems that are neither the autopilot nor the GME (ignored).
+    pub foreign: u64,
+    /// Known messages from the autopilot that the bridge does not use (ignored).
+    pub unused: u64,
+    /// Messages before the autopilot was known (ignored).
+    pub before_autopilot: u64,
+    /// Sensor messages refused (frame or values).
+    pub sensor_rejected: u64,
+    /// 2-D scans (OBSTACLE_DISTANCE) used.
+    pub scans_2d: u64,
+    /// 3-D point sets (OBSTACLE_DISTANCE_3D) used.
+    pub scans_3d: u64,
+    /// 3-D points outside their min/max distance (scan markers included).
+    pub points_out_of_range: u64,
+    /// GME reports used.
+    pub gme_reports: u64,
+    /// GME reports dropped because the local origin was not known yet.
+    pub gme_without_origin: u64,
+    /// GME reports stamped with their arrival time (their own was not on the autopilot's clock).
+    pub gme_arrival_stamped: u64,
+    /// Vehicle states (LOCAL_POSITION_NED) used.
+    pub states: u64,
+    /// Sends the link could not make.
+    pub send_failures: u64,
+}
+
+/// `fly-summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct FlySummary {
+    /// Why `fly` stopped.
+    pub stop_reason: String,
+    /// Counters of the messages `fly` handled.
+    pub counters: FlyCounters,
+    /// Counters of the decoder (malformed frames).
+    pub decode: DecodeCounters,
+    /// Frames dropped as malformed (bad checksum, truncated, unparsable payload).
+    pub malformed: u64,
+    /// Setpoints per second of autopilot time while streaming, Hz.
+    pub setpoint_rate_hz: f64,
+    /// Setpoints per second of wall time while streaming, Hz.
+    pub setpoint_rate_wall_hz: f64,
+    /// Autopilot time engaged, s.
+    pub engaged_s: f64,
+    /// Events: (autopilot time s, text).
+    pub events: Vec<(f64, String)>,
+}
+
+/// Writes the summary as pretty JSON at `path`.
+pub fn write_summary(summary: &FlySummary, path: &Path) -> std::io::Result<()> {
+    let json = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
+    let mut f = std::fs::File::create(path)?;
+    f.write_all(json.as_bytes())?;
+    f.write_all(b"\n")
+}

@@ -1,0 +1,544 @@
+//! Decoding MAVLink messages into the on-board stack's inputs: the vehicle
+//! state, lidar scans for [`Perception`](escapefield_onboard::perception::Perception)
+//! (from OBSTACLE_DISTANCE's sectors and OBSTACLE_DISTANCE_3D's points),
+//! extra obstacles from upward and downward DISTANCE_SENSORs, and GME
+//! position reports (FOLLOW_TARGET, GLOBAL_POSITION_INT) in the local frame.
+
+use std::collections::VecDeque;
+
+use escapefield_onboard::perception::{
+    LidarBeam, LidarScan, ObstacleShape, SurfacePoint, TrackedObstacle,
+};
+use escapefield_onboard::types::VehicleState;
+use glam::{DQuat, DVec3};
+use mavlink::ardupilotmega::{
+    MavFrame, MavSensorOrientation, DISTANCE_SENSOR_DATA, FOLLOW_TARGET_DATA,
+    GLOBAL_POSITION_INT_DATA, LOCAL_POSITION_NED_DATA, OBSTACLE_DISTANCE_3D_DATA,
+    OBSTACLE_DISTANCE_DATA,
+};
+
+use crate::frames::{frd_to_flu, ned_to_enu};
+use crate::geodetic::{LatLonAlt, LocalOrigin};
+
+/// Why a sensor message was not used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reject {
+    /// A coordinate frame the bridge does not take.
+    Frame,
+    /// Values that make no sense (zero sectors, NaN, no range).
+    Values,
+}
+
+/// The vehicle's pose at one time: what turns body-frame sensor data into
+/// the world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Time, s (autopilot clock).
+    pub t_s: f64,
+    /// Position, m (ENU).
+    pub pos_m: DVec3,
+    /// Rotation taking FLU body vectors to ENU world vectors.
+    pub world_from_body: DQuat,
+}
+
+/// The recent poses, to look one up by time.
+#[derive(Debug, Clone, Default)]
+pub struct PoseHistory {
+    poses: VecDeque<Pose>,
+}
+
+/// How long a pose is kept, s.
+const POSE_KEEP_S: f64 = 2.0;
+
+impl PoseHistory {
+    /// Adds a pose (poses older than 2 s before it are dropped; a pose from
+    /// the past, as after an autopilot reboot, clears the history first).
+    pub fn push(&mut self, pose: Pose) {
+        if !(pose.t_s.is_finite() && pose.pos_m.is_finite() && pose.world_from_body.is_finite())
+        {
+            return;
+        }
+        if self.poses.back().is_some_and(|p| p.t_s > pose.t_s) {
+            self.poses.clear();
+        }
+        self.poses.push_back(pose);
+        while self
+            .poses
+            .front()
+            .is_some_and(|p| p.t_s < pose.t_s - POSE_KEEP_S)
+        {
+            self.poses.pop_front();
+        }
+    }
+
+    /// The pose nearest in time to `t_s`.
+    pub fn at(&self, t_s: f64) -> Option<Pose> {
+        self.poses.iter().copied().min_by(|a, b| {
+            (a.t_s - t_s)
+                .abs()
+                .partial_cmp(&(b.t_s - t_s).abs())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+    }
+
+    /// The newest pose.
+    pub fn latest(&self) -> Option<Pose> {
+        self.poses.back().copied()
+    }
+}
+
+/// The vehicle state of a LOCAL_POSITION_NED with the yaw from ATTITUDE (ENU, rad);
+/// `None` when a value is not finite.
+pub fn vehicle_state(m: &LOCAL_POSITION_NED_DATA, yaw_rad: f64) -> Option<VehicleState> {
+    let pos_m = ned_to_enu([f64::from(m.x), f64::from(m.y), f64::from(m.z)]);
+    let vel_mps = ned_to_enu([f64::from(m.vx), f64::from(m.vy), f64::from(m.vz)]);
+    (pos_m.is_finite() && vel_mps.is_finite() && yaw_rad.is_finite()).then_some(VehicleState {
+        t_s: f64::from(m.time_boot_ms) * 1e-3,
+        pos_m,
+        vel_mps,
+        yaw_rad,
+    })
+}
+
+/// A timestamp in µs that may be since boot or since 1970 (OBSTACLE_DISTANCE,
+/// GPS_GLOBAL_ORIGIN: "inferred by magnitude"), as boot time in s; `None`
+/// for an epoch time or zero.
+pub fn boot_time_of_usec(time_usec: u64) -> Option<f64> {
+    // 1e15 us is 1978 as an epoch time and 31 years as an uptime.
+    (time_usec > 0 && time_usec < 1_000_000_000_000_000).then(|| time_usec as f64 * 1e-6)
+}
+
+/// A ring of distances (OBSTACLE_DISTANCE) as it came, before it is put in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawRing {
+    /// Time of the measurement, s (autopilot clock).
+    pub t_s: f64,
+    /// Whether the angles are in the body frame (else in the world's horizontal plane).
+    pub body: bool,
+    /// Direction of each sector, counter-clockwise from body forward (or from east), rad.
+    pub angles_rad: Vec<f64>,
+    /// Range per sector, m; `f64::INFINITY` for no obstacle or unknown.
+    pub ranges_m: Vec<f64>,
+    /// The sensor's maximum range, m.
+    pub max_range_m: f64,
+}
+
+/// Decodes an OBSTACLE_DISTANCE taken at `t_s` (the caller's choice of
+/// clock). Frames: MAV_FRAME_BODY_FRD (angles from the nose), and
+/// MAV_FRAME_GLOBAL or MAV_FRAME_LOCAL_NED (angles from north). Sectors with
+/// UINT16_MAX (unused) after the last used one are dropped; a reading above
+/// `max_distance` means no obstacle.
+pub fn decode_obstacle_distance(m: &OBSTACLE_DISTANCE_DATA, t_s: f64) -> Result<RawRing, Reject> {
+    let body = match m.frame {
+        MavFrame::MAV_FRAME_BODY_FRD => true,
+        MavFrame::MAV_FRAME_GLOBAL | MavFrame::MAV_FRAME_LOCAL_NED => false,
+        _ => return Err(Reject::Frame),
+    };
+    let inc_deg = if m.increment_f > 0.0 && m.increment_f.is_finite() {
+        f64::from(m.increment_f)
+    } else {
+        f64::from(m.increment)
+    };
+    let offset_deg = if m.angle_offset.is_finite() {
+        f64::from(m.angle_offset)
+    } else {
+        0.0
+    };
+    let used = m
+        .distances
+        .iter()
+        .rposition(|&d| d != u16::MAX)
+        .map_or(0, |i| i + 1);
+    if !(inc_deg > 0.0) || used == 0 || m.max_distance == 0 || m.max_distance <= m.min_distance {
+        return Err(Reject::Values);
+    }
+    // A full circle holds at most 360 / increment sectors.
+    let n = used.min((360.0 / inc_deg).round().max(1.0) as usize);
+    let max_range_m = f64::from(m.max_distance) * 0.01;
+    let mut angles_rad = Vec::with_capacity(n);
+    let mut ranges_m = Vec::with_capacity(n);
+    for (i, &d) in m.distances.iter().take(n).enumerate() {
+        let cw_deg = offset_deg + i as f64 * inc_deg;
+        let angle = if body {
+            // FRD: clockwise from the nose; FLU azimuth is counter-clockwise.
+            -cw_deg.to_radians()
+        } else {
+            // Clockwise from north; ENU azimuth is counter-clockwise from east.
+            (90.0 - cw_deg).to_radians()
+        };
+        angles_rad.push(angle);
+        ranges_m.push(if d == u16::MAX || d > m.max_distance {
+            f64::INFINITY
+        } else {
+            f64::from(d.max(m.min_distance)) * 0.01
+        });
+    }
+    Ok(RawRing {
+        t_s,
+        body,
+        angles_rad,
+        ranges_m,
+        max_range_m,
+    })
+}
+
+impl RawRing {
+    /// The ring as a one-ring [`LidarScan`] in the world frame from `pose`
+    /// (a body-frame ring tilts with the vehicle).
+    pub fn to_scan(&self, pose: &Pose) -> LidarScan {
+        let beams = self
+            .angles_rad
+            .iter()
+            .zip(&self.ranges_m)
+            .map(|(&a, &r)| {
+                let d = DVec3::new(a.cos(), a.sin(), 0.0);
+                LidarBeam {
+                    dir_world: if self.body {
+                        pose.world_from_body * d
+                    } else {
+                        d
+                    },
+                    range_m: r,
+                }
+            })
+            .collect::<Vec<_>>();
+        let n = beams.len();
+        LidarScan {
+            t_s: self.t_s,
+            origin_m: pose.pos_m,
+            max_range_m: self.max_range_m,
+            azimuth_count: n,
+            ring_count: 1,
+            azimuth_wraps: n >= 3,
+            beams,
+        }
+    }
+}
+
+/// Which way a DISTANCE_SENSOR looks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Facing {
+    /// Up (MAV_SENSOR_ROTATION_PITCH_90).
+    Up,
+    /// Down (MAV_SENSOR_ROTATION_PITCH_270).
+    Down,
+}
+
+/// One upward or downward range reading.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerticalRange {
+    /// Time of the reading, s (autopilot clock).
+    pub t_s: f64,
+    /// Which way it looks.
+    pub facing: Facing,
+    /// Range, m; `f64::INFINITY` when nothing is within the sensor's range.
+    pub range_m: f64,
+}
+
+/// Decodes an upward or downward DISTANCE_SENSOR; other orientations are
+/// `Err(Reject::Frame)`.
+pub fn decode_distance_sensor(m: &DISTANCE_SENSOR_DATA) -> Result<VerticalRange, Reject> {
+    let facing = match m.orientation {
+        MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_90 => Facing::Up,
+        MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270 => Facing::Down,
+        _ => return Err(Reject::Frame),
+    };
+    if m.max_distance == 0 || m.max_distance <= m.min_distance {
+        return Err(Reject::Values);
+    }
+    let d = m.current_distance;
+    let range_m = if d > m.max_distance || d < m.min_distance {
+        f64::INFINITY
+    } else {
+        f64::from(d) * 0.01
+    };
+    Ok(VerticalRange {
+        t_s: f64::from(m.time_boot_ms) * 1e-3,
+        facing,
+        range_m,
+    })
+}
+
+/// Track ids of the obstacles made from vertical range readings (above any
+/// id perception hands out).
+pub const UP_OBSTACLE_ID: u64 = u64::MAX - 1;
+/// See [`UP_OBSTACLE_ID`].
+pub const DOWN_OBSTACLE_ID: u64 = u64::MAX - 2;
+
+/// The obstacle a vertical reading shows: one surface point straight above
+/// or below the body, marked cut (its extent is unknown). A downward reading
+/// of the ground (the point lower than `ground_margin_m`) is no obstacle.
+pub fn vertical_obstacle(
+    r: &VerticalRange,
+    pose: &Pose,
+    ground_margin_m: f64,
+) -> Option<TrackedObstacle> {
+    if !r.range_m.is_finite() {
+        return None;
+    }
+    let (dir_body, id) = match r.facing {
+        Facing::Up => (DVec3::Z, UP_OBSTACLE_ID),
+        Facing::Down => (-DVec3::Z, DOWN_OBSTACLE_ID),
+    };
+    let p = pose.pos_m + pose.world_from_body * dir_body * r.range_m;
+    if !p.is_finite() || p.z < ground_margin_m {
+        return None;
+    }
+    Some(TrackedObstacle {
+        id,
+        t_s: r.t_s,
+        shape: ObstacleShape::Points(vec![SurfacePoint { pos_m: p, cut: true }]),
+        vel_mps: DVec3::ZERO,
+    })
+}
+
+/// The beam grid 3-D points are binned into (body frame), the lidar's
+/// pattern as the autopilot side thinned it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid3d {
+    /// Azimuth step, rad (the grid covers the full circle).
+    pub azimuth_step_rad: f64,
+    /// Lowest ring's elevation, rad.
+    pub elevation_min_rad: f64,
+    /// Elevation step, rad.
+    pub elevation_step_rad: f64,
+    /// Number of rings.
+    pub ring_count: usize,
+}
+
+impl Grid3d {
+    /// A grid of `azimuth_step_deg` over the full circle and rings from
+    /// `elevation_deg[0]` to `elevation_deg[1]` every `elevation_step_deg`.
+    pub fn from_degrees(azimuth_step_deg: f64, elevation_deg: [f64; 2], elevation_step_deg: f64) -> Grid3d {
+        let lo = elevation_deg[0].min(elevation_deg[1]);
+        let hi = elevation_deg[0].max(elevation_deg[1]);
+        let ring_count = if elevation_step_deg > 0.0 {
+            ((hi - lo) / elevation_step_deg + 1e-9).floor() as usize + 1
+        } else {
+            1
+        };
+        Grid3d {
+            azimuth_step_rad: azimuth_step_deg.to_radians(),
+            elevation_min_rad: lo.to_radians(),
+            elevation_step_rad: elevation_step_deg.to_radians(),
+            ring_count,
+        }
+    }
+
+    /// Number of azimuth steps per ring.
+    pub fn azimuth_count(&self) -> usize {
+        ((std::f64::consts::TAU / self.azimuth_step_rad) - 1e-9)
+            .ceil()
+            .max(1.0) as usize
+    }
+
+    /// The (ring, azimuth) cell of a body-frame direction, if within the rings.
+    pub fn cell(&self, dir_body: DVec3) -> Option<(usize, usize)> {
+        let h = dir_body.truncate().length();
+        let az = dir_body.y.atan2(dir_body.x).rem_euclid(std::f64::consts::TAU);
+        let el = dir_body.z.atan2(h);
+        let n_az = self.azimuth_count();
+        let a = ((az / self.azimuth_step_rad).round() as usize) % n_az;
+        let r = if self.ring_count > 1 && self.elevation_step_rad > 0.0 {
+            ((el - self.elevation_min_rad) / self.elevation_step_rad).round()
+        } else {
+            0.0
+        };
+        (r >= 0.0 && (r as usize) < self.ring_count && r.is_finite() && az.is_finite())
+            .then_some((r as usize, a))
+    }
+
+    /// The body-frame unit direction of a cell's centre.
+    pub fn dir_body(&self, ring: usize, az: usize) -> DVec3 {
+        let a = az as f64 * self.azimuth_step_rad;
+        let e = self.elevation_min_rad + ring as f64 * self.elevation_step_rad;
+        DVec3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin())
+    }
+}
+
+/// One 3-D point set (the OBSTACLE_DISTANCE_3D messages of one timestamp).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawCloud {
+    /// Time of the scan, s (autopilot clock).
+    pub t_s: f64,
+    /// The points relative to the vehicle, FLU body frame, m.
+    pub points_body_m: Vec<DVec3>,
+    /// The sensor's maximum range, m.
+    pub max_range_m: f64,
+}
+
+impl RawCloud {
+    /// The points binned into `grid` as a [`LidarScan`] from `pose`: the
+    /// nearest point of each cell; cells without a point are no return.
+    pub fn to_scan(&self, pose: &Pose, grid: &Grid3d) -> LidarScan {
+        let n_az = grid.azimuth_count();
+        let n = n_az * grid.ring_count;
+        let mut best = vec![f64::INFINITY; n];
+        let mut point = vec![DVec3::ZERO; n];
+        for &p in &self.points_body_m {
+            let r = p.length();
+            if !(r > 0.0 && r.is_finite()) {
+                continue;
+            }
+            if let Some((ring, az)) = grid.cell(p / r) {
+                let i = ring * n_az + az;
+                if r < best[i] {
+                    best[i] = r;
+                    point[i] = p;
+                }
+            }
+        }
+        let beams = (0..n)
+            .map(|i| {
+                let (ring, az) = (i / n_az, i % n_az);
+                if best[i].is_finite() {
+                    LidarBeam {
+                        dir_world: pose.world_from_body * (point[i] / best[i]),
+                        range_m: best[i],
+                    }
+                } else {
+                    LidarBeam {
+                        dir_world: pose.world_from_body * grid.dir_body(ring, az),
+                        range_m: f64::INFINITY,
+                    }
+                }
+            })
+            .collect();
+        LidarScan {
+            t_s: self.t_s,
+            origin_m: pose.pos_m,
+            max_range_m: self.max_range_m,
+            azimuth_count: n_az,
+            ring_count: grid.ring_count,
+            azimuth_wraps: true,
+            beams,
+        }
+    }
+}
+
+/// Gathers OBSTACLE_DISTANCE_3D points into point sets, one per timestamp,
+/// as ArduPilot's proximity library does: a new `time_boot_ms` starts a new
+/// set. A set is complete when a point with another time arrives, or when a
+/// vehicle state at least as new arrives after it ([`CloudAssembler::on_state`]).
+/// Points that come after their set was handed over reopen it, and the set
+/// is handed over again, fuller.
+#[derive(Debug, Clone, Default)]
+pub struct CloudAssembler {
+    open: Option<RawCloud>,
+    open_ms: u32,
+    closed: bool,
+    ready: Option<RawCloud>,
+    /// Points outside their message's [min, max] distance (ignored, as ArduPilot does).
+    pub out_of_range: u64,
+}
+
+impl CloudAssembler {
+    /// Adds one OBSTACLE_DISTANCE_3D. Frames: MAV_FRAME_BODY_FRD (relative to
+    /// the vehicle) and MAV_FRAME_LOCAL_NED (absolute; put relative with
+    /// `pose`, the pose at the point's time). A point outside its
+    /// [min_distance, max_distance] counts as a marker of its set only.
+    pub fn push(&mut self, m: &OBSTACLE_DISTANCE_3D_DATA, pose: Option<&Pose>) -> Result<(), Reject> {
+        let xyz = [f64::from(m.x), f64::from(m.y), f64::from(m.z)];
+        let p_body = match m.frame {
+            MavFrame::MAV_FRAME_BODY_FRD => frd_to_flu(xyz),
+            MavFrame::MAV_FRAME_LOCAL_NED => {
+                let pose = pose.ok_or(Reject::Values)?;
+                pose.world_from_body.inverse() * (ned_to_enu(xyz) - pose.pos_m)
+            }
+            _ => return Err(Reject::Frame),
+        };
+        let (min_d, max_d) = (f64::from(m.min_distance), f64::from(m.max_distance));
+        if !(max_d.is_finite() && max_d > 0.0 && min_d.is_finite()) {
+            return Err(Reject::Values);
+        }
+        let t = m.time_boot_ms;
+        let same = self.open.is_some() && self.open_ms == t;
+        if !same {
+            self.close();
+            self.open = Some(RawCloud {
+                t_s: f64::from(t) * 1e-3,
+                points_body_m: Vec::new(),
+                max_range_m: max_d,
+            });
+            self.open_ms = t;
+        } else if self.closed {
+            self.closed = false;
+        }
+        let r = p_body.length();
+        if let Some(c) = self.open.as_mut() {
+            if p_body.is_finite() && r >= min_d && r <= max_d && r > 0.0 {
+                c.points_body_m.push(p_body);
+            } else {
+                self.out_of_range += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// A vehicle state of time `t_s` arrived: a set no newer than it is complete.
+    pub fn on_state(&mut self, t_s: f64) {
+        if let Some(c) = &self.open {
+            if !self.closed && c.t_s <= t_s + 1e-9 {
+                self.close();
+            }
+        }
+    }
+
+    fn close(&mut self) {
+        if self.closed {
+            return;
+        }
+        if let Some(c) = &self.open {
+            self.ready = Some(c.clone());
+            self.closed = true;
+        }
+    }
+
+    /// The newest complete set not taken yet.
+    pub fn take(&mut self) -> Option<RawCloud> {
+        self.ready.take()
+    }
+}
+
+/// A GME position report decoded from a message.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GmeFix {
+    /// The message's own timestamp, s (its sender's clock).
+    pub t_msg_s: f64,
+    /// Position in the local frame, m (ENU).
+    pub pos_m: DVec3,
+}
+
+/// The GME position of a FOLLOW_TARGET; `None` if it has no usable position.
+pub fn gme_from_follow_target(m: &FOLLOW_TARGET_DATA, origin: &LocalOrigin) -> Option<GmeFix> {
+    let g = LatLonAlt {
+        lat_deg: f64::from(m.lat) * 1e-7,
+        lon_deg: f64::from(m.lon) * 1e-7,
+        alt_m: if m.alt.is_finite() {
+            f64::from(m.alt)
+        } else {
+            origin.origin().alt_m
+        },
+    };
+    if !g.is_valid() || (m.lat == 0 && m.lon == 0) {
+        return None;
+    }
+    let pos_m = origin.to_local(g);
+    pos_m.is_finite().then_some(GmeFix {
+        t_msg_s: m.timestamp as f64 * 1e-3,
+        pos_m,
+    })
+}
+
+/// The GME position of a GLOBAL_POSITION_INT; `None` if it has no usable position.
+pub fn gme_from_global_position(m: &GLOBAL_POSITION_INT_DATA, origin: &LocalOrigin) -> Option<GmeFix> {
+    let g = LatLonAlt::from_int(m.lat, m.lon, m.alt);
+    if !g.is_valid() || (m.lat == 0 && m.lon == 0) {
+        return None;
+    }
+    let pos_m = origin.to_local(g);
+    pos_m.is_finite().then_some(GmeFix {
+        t_msg_s: f64::from(m.time_boot_ms) * 1e-3,
+        pos_m,
+    })
+}

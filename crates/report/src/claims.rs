@@ -1,0 +1,1108 @@
+//! The claims table: every expectation of `shared/spec/paper-experiments.md`,
+//! the paper's words behind it, the number measured in our runs, and whether
+//! it reproduced (with the reason when not). Everything is computed from the
+//! runs; nothing here knows what a planner will do.
+
+use escapefield_eval::{Metrics, ObstacleMetrics, PassSide};
+use escapefield_onboard::planner::apf::ApfParams;
+use escapefield_onboard::planner::PlannerKind;
+use escapefield_scenario::{GmeSpeed, MotionCfg, Scenario};
+use escapefield_world::obstacles::World;
+use glam::DVec3;
+
+use crate::error::ReportError;
+use crate::experiments::{
+    ExperimentId, RunSpec, Variant, COMPARISON_FILE, EXP1_FILE, EXP2_FILES, EXP3_FILE,
+};
+use crate::fmt::{m, num2, opt_m};
+use crate::passage::{passage, Passage};
+use crate::runs::{PaperRun, Runs};
+
+/// Largest sideways or vertical track offset while abeam of an obstacle that
+/// still counts as "no change of path", m.
+pub const NO_CHANGE_M: f64 = 0.5;
+/// Largest vertical track offset while abeam that counts as "no change of altitude", m.
+pub const LEVEL_M: f64 = 0.5;
+/// The box's side-step, as a range of the largest sideways offset abeam of it, m:
+/// the paper reports 4 m; clearing its edge at y = -4 m by d0 with the airframe's
+/// radius takes 5.3 m; a little overshoot is allowed.
+pub const BOX_SIDESTEP_M: (f64, f64) = (4.0, 7.0);
+/// The climb over the lying cylinder (the paper: 6 m), as a range of the largest
+/// vertical offset abeam of it, m.
+pub const CLIMB_OVER_M: (f64, f64) = (5.0, 8.0);
+/// D-APF's climb over the box ("about 6 m"), as a range of the largest vertical
+/// offset abeam of it, m.
+pub const DAPF_CLIMB_M: (f64, f64) = (5.0, 8.0);
+/// The smallest clearance accepted, as a fraction of d0 (the drone may dip a
+/// little inside d0 while the escape force settles, never far).
+pub const MIN_CLEARANCE_FRACTION_OF_D0: f64 = 0.8;
+
+/// Whose claim it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClaimScope {
+    /// A claim about the escape-force method alone (each has an integration test).
+    EscapeAlone,
+    /// A claim that compares methods, or about a baseline (measured and shown, not tested).
+    Comparison,
+}
+
+impl ClaimScope {
+    /// `escape force` or `comparison`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ClaimScope::EscapeAlone => "escape force",
+            ClaimScope::Comparison => "comparison",
+        }
+    }
+}
+
+/// One row of the claims table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// Its number, `experiment.n` (e.g. `1.2`; the comparison is `4.n`).
+    pub id: String,
+    /// A short title, as a test would be named.
+    pub title: String,
+    /// The experiment it belongs to.
+    pub experiment: ExperimentId,
+    /// Whose claim it is.
+    pub scope: ClaimScope,
+    /// What the paper says (its words, quoted).
+    pub paper: &'static str,
+    /// The expectation, as a condition on measured numbers.
+    pub expected: String,
+    /// What we measured (numbers with units).
+    pub measured: String,
+    /// Whether the measurement meets the expectation.
+    pub reproduced: bool,
+    /// Why not, when it did not reproduce.
+    pub reason: Option<String>,
+}
+
+/// What names a claim: its number, a short title, its experiment and scope, the paper's words.
+struct Head {
+    id: String,
+    title: String,
+    experiment: ExperimentId,
+    scope: ClaimScope,
+    paper: &'static str,
+}
+
+impl Head {
+    fn new(
+        id: &str,
+        title: &str,
+        experiment: ExperimentId,
+        scope: ClaimScope,
+        paper: &'static str,
+    ) -> Self {
+        Head {
+            id: id.to_string(),
+            title: title.to_string(),
+            experiment,
+            scope,
+            paper,
+        }
+    }
+}
+
+/// Collects the failed conditions of one claim.
+#[derive(Debug, Default)]
+struct Checks(Vec<String>);
+
+impl Checks {
+    /// Records `fail()` unless `ok`.
+    fn check(&mut self, ok: bool, fail: impl FnOnce() -> String) {
+        if !ok {
+            self.0.push(fail());
+        }
+    }
+
+    /// Records every failed condition of a safe, completed run: no collision,
+    /// the GME kept, the clearance at least 0.8 d0.
+    fn safe(&mut self, r: &PaperRun) {
+        let mt = &r.metrics;
+        self.check(!mt.collided, || collision_text(mt));
+        self.check(!mt.gme_lost, || {
+            format!("lost the GME at {:.1} s", mt.gme_lost_s.unwrap_or(0.0))
+        });
+        let floor = clearance_floor_m(r.scenario());
+        self.check(
+            !mt.collided && mt.min_clearance_m.unwrap_or(f64::INFINITY) >= floor,
+            || {
+                format!(
+                    "min clearance {} < 0.8 d0 = {}{}",
+                    opt_m(mt.min_clearance_m),
+                    m(floor),
+                    nearest_obstacle_text(mt)
+                )
+            },
+        );
+    }
+
+    /// The claim, reproduced when no condition failed; `note` is added to the reason.
+    fn claim(self, head: Head, expected: String, measured: String, note: Option<String>) -> Claim {
+        let Head {
+            id,
+            title,
+            experiment,
+            scope,
+            paper,
+        } = head;
+        let reproduced = self.0.is_empty();
+        let reason = (!reproduced).then(|| {
+            let mut text = self.0.join("; ");
+            if let Some(n) = note {
+                text.push_str(". ");
+                text.push_str(&n);
+            }
+            text
+        });
+        Claim {
+            id,
+            title,
+            experiment,
+            scope,
+            paper,
+            expected,
+            measured,
+            reproduced,
+            reason,
+        }
+    }
+}
+
+/// 0.8 d0, m.
+fn clearance_floor_m(s: &Scenario) -> f64 {
+    MIN_CLEARANCE_FRACTION_OF_D0 * s.drone.clearance_m
+}
+
+fn collision_text(mt: &Metrics) -> String {
+    format!(
+        "collided with {} at {:.2} s",
+        mt.collision_with.as_deref().unwrap_or("?"),
+        mt.first_collision_s.unwrap_or(0.0)
+    )
+}
+
+/// ` (obstacle #i)`: the obstacle of the smallest clearance.
+fn nearest_obstacle_text(mt: &Metrics) -> String {
+    mt.obstacles
+        .iter()
+        .min_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m))
+        .map(|o| format!(" (at obstacle #{})", o.index))
+        .unwrap_or_default()
+}
+
+/// How a run ended, in a few words.
+fn outcome_text(mt: &Metrics) -> String {
+    if mt.collided {
+        collision_text(mt)
+    } else if mt.gme_lost {
+        format!("lost the GME at {:.1} s", mt.gme_lost_s.unwrap_or(0.0))
+    } else {
+        "completed".to_string()
+    }
+}
+
+/// Obstacle `i`'s metrics in a run and how the run passed it.
+fn seen(r: &PaperRun, i: usize) -> Result<(&ObstacleMetrics, Passage), ReportError> {
+    let o = r
+        .metrics
+        .obstacles
+        .get(i)
+        .ok_or_else(|| ReportError::MissingObstacle {
+            run: r.spec.key(),
+            index: i,
+        })?;
+    Ok((o, way(r, i)?))
+}
+
+/// How the run passed obstacle `i` (see [`passage`]).
+fn way(r: &PaperRun, i: usize) -> Result<Passage, ReportError> {
+    passage(&r.log, i).ok_or_else(|| ReportError::MissingObstacle {
+        run: r.spec.key(),
+        index: i,
+    })
+}
+
+/// `went right (-5.31 m sideways, +0.08 m up passing its centre); abeam at most
+/// 5.31 m sideways / 0.08 m vertical; clearance 1.97 m; closest-approach side right`.
+fn obstacle_text(p: &Passage, o: &ObstacleMetrics) -> String {
+    let offsets = format!(
+        "{} sideways, {} vertical",
+        signed_m(p.sideways_m),
+        signed_m(p.vertical_m)
+    );
+    let way = match p.side {
+        PassSide::None => format!("went straight on ({offsets} passing its centre)"),
+        PassSide::Ahead => format!("never passed it ({offsets} at the end)"),
+        side => format!("went {side} ({offsets} passing its centre)"),
+    };
+    format!(
+        "{way}; abeam at most {} sideways / {} vertical; clearance {}; closest-approach side {}",
+        m(o.max_sideways_offset_m),
+        m(o.max_vertical_offset_m),
+        m(o.min_clearance_m),
+        o.side
+    )
+}
+
+/// A signed length: `+0.08 m`, `-5.31 m`, `0.00 m`.
+fn signed_m(x_m: f64) -> String {
+    if x_m.abs() < 0.005 {
+        m(0.0)
+    } else {
+        format!("{x_m:+.2} m")
+    }
+}
+
+/// Checks that the path did not change abeam of `o`.
+fn check_no_change(c: &mut Checks, o: &ObstacleMetrics) {
+    c.check(o.max_sideways_offset_m <= NO_CHANGE_M, || {
+        format!(
+            "moved {} sideways abeam of #{} (> {})",
+            m(o.max_sideways_offset_m),
+            o.index,
+            m(NO_CHANGE_M)
+        )
+    });
+    c.check(o.max_vertical_offset_m <= NO_CHANGE_M, || {
+        format!(
+            "moved {} vertically abeam of #{} (> {})",
+            m(o.max_vertical_offset_m),
+            o.index,
+            m(NO_CHANGE_M)
+        )
+    });
+}
+
+fn check_side(c: &mut Checks, p: &Passage, i: usize, wanted: &[PassSide]) {
+    c.check(wanted.contains(&p.side), || {
+        let names: Vec<&str> = wanted
+            .iter()
+            .map(|w| match w {
+                PassSide::None => "straight on",
+                w => w.as_str(),
+            })
+            .collect();
+        let went = match p.side {
+            PassSide::None => "went straight on past".to_string(),
+            PassSide::Ahead => "never passed".to_string(),
+            side => format!("went {side} of"),
+        };
+        format!("{went} #{i}, not {}", names.join(" or "))
+    });
+}
+
+fn check_range(c: &mut Checks, what: &str, x: f64, (lo, hi): (f64, f64)) {
+    c.check((lo..=hi).contains(&x), || {
+        format!("{what} {} outside {} to {}", m(x), m(lo), m(hi))
+    });
+}
+
+/// The GME's speed of a scenario, m/s (its first profile point for a profile).
+pub fn gme_speed_mps(s: &Scenario) -> f64 {
+    match &s.gme.speed {
+        GmeSpeed::Constant(v) => *v,
+        GmeSpeed::Profile(p) => p.first().map_or(0.0, |&(_, v)| v),
+    }
+}
+
+/// The drone's closing speed on obstacle `i` at t = 0 when flying at the GME's
+/// speed along +x, m/s.
+fn closing_speed_mps(s: &Scenario, i: usize) -> f64 {
+    let v_obs = match s.obstacles.get(i).map(|o| &o.motion) {
+        Some(MotionCfg::Velocity(v)) => *v,
+        _ => DVec3::ZERO,
+    };
+    gme_speed_mps(s) - v_obs.x
+}
+
+/// The sideways offset that clears a box's edge at `y_lo` by d0 with the airframe's radius, m.
+fn needed_right_m(s: &Scenario, i: usize) -> f64 {
+    let (lo, _) = World::new(s).bounds(i);
+    -lo.y + s.drone.radius_m + s.drone.clearance_m
+}
+
+/// The climb that clears an obstacle's top by d0 with the airframe's radius, m.
+fn needed_climb_m(s: &Scenario, i: usize) -> f64 {
+    let (_, hi) = World::new(s).bounds(i);
+    hi.z + s.drone.radius_m + s.drone.clearance_m - s.drone.min_altitude_m
+}
+
+/// Every claim, in the paper's order, computed from the runs.
+pub fn evaluate_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+    let mut claims = exp1_claims(runs)?;
+    claims.extend(exp2_claims(runs)?);
+    claims.extend(exp3_claims(runs)?);
+    claims.extend(comparison_claims(runs)?);
+    Ok(claims)
+}
+
+fn exp1_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+    use ClaimScope::EscapeAlone;
+    use ExperimentId::Exp1;
+    let r = runs.get(&RunSpec::new(Exp1, EXP1_FILE, PlannerKind::Escape))?;
+    let s = r.scenario();
+    let mut out = Vec::new();
+
+    let (o, p) = seen(r, 0)?;
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::None]);
+    check_no_change(&mut c, o);
+    out.push(c.claim(
+        Head::new(
+            "1.1",
+            "no change of path past the cylinder whose surface is 1.5 m away",
+            Exp1,
+            EscapeAlone,
+            "The drone does not change its path when passing the first cylindrical object as the \
+         displacement between the drone and the cylinder's surface is greater than 1 m.",
+        ),
+        format!("upright cylinder #0 beside the path: offsets abeam ≤ {NO_CHANGE_M} m"),
+        obstacle_text(&p, o),
+        None,
+    ));
+
+    let (o, p) = seen(r, 1)?;
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::Right]);
+    check_range(
+        &mut c,
+        "sideways offset",
+        o.max_sideways_offset_m,
+        BOX_SIDESTEP_M,
+    );
+    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
+        format!(
+            "altitude changed by {} (> {LEVEL_M} m)",
+            m(o.max_vertical_offset_m)
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "1.2",
+            "the box is side-stepped to the right by 4 to 7 m at constant altitude",
+            Exp1,
+            EscapeAlone,
+            "The drone automatically selects to change its horizontal direction in the Y-axis to \
+         avoid the bridge-shaped flat surface.",
+        ),
+        format!(
+            "box #1: passed right (-y); sideways offset {} to {} m ({} clears its edge by d0); \
+             vertical ≤ {LEVEL_M} m",
+            BOX_SIDESTEP_M.0,
+            BOX_SIDESTEP_M.1,
+            m(needed_right_m(s, 1))
+        ),
+        obstacle_text(&p, o),
+        None,
+    ));
+
+    let (o, p) = seen(r, 2)?;
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::Over]);
+    check_range(&mut c, "climb", o.max_vertical_offset_m, CLIMB_OVER_M);
+    c.check(o.max_sideways_offset_m <= NO_CHANGE_M, || {
+        format!(
+            "moved {} sideways (> {NO_CHANGE_M} m)",
+            m(o.max_sideways_offset_m)
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "1.3",
+            "the lying cylinder is climbed over by 5 to 8 m",
+            Exp1,
+            EscapeAlone,
+            "Similarly, the drone chooses changing of its vertical direction when encountering the \
+         curved surface bridge."),
+        format!(
+            "lying cylinder #2: passed over; climb {} to {} m ({} clears its top by d0); \
+             sideways ≤ {NO_CHANGE_M} m",
+            CLIMB_OVER_M.0,
+            CLIMB_OVER_M.1,
+            m(needed_climb_m(s, 2))
+        ),
+        obstacle_text(&p, o),
+        None,
+    ));
+
+    let ((a, pa), (b, pb)) = (seen(r, 3)?, seen(r, 4)?);
+    let mut c = Checks::default();
+    check_side(&mut c, &pa, a.index, &[PassSide::None]);
+    check_side(&mut c, &pb, b.index, &[PassSide::None]);
+    check_no_change(&mut c, a);
+    check_no_change(&mut c, b);
+    let floor = clearance_floor_m(s);
+    for o in [a, b] {
+        c.check(o.min_clearance_m >= floor, || {
+            format!(
+                "clearance {} to #{} < 0.8 d0",
+                m(o.min_clearance_m),
+                o.index
+            )
+        });
+    }
+    out.push(c.claim(
+        Head::new(
+            "1.4",
+            "straight through the symmetric pair",
+            Exp1,
+            EscapeAlone,
+            "Finally, the drone successfully follows the GME without changing its path in the \
+         presence of symmetrical obstacles.",
+        ),
+        format!(
+            "symmetric pair #3, #4: offsets abeam ≤ {NO_CHANGE_M} m; clearance ≥ 0.8 d0 = {}",
+            m(floor)
+        ),
+        format!(
+            "#3: {}. #4: {}",
+            obstacle_text(&pa, a),
+            obstacle_text(&pb, b)
+        ),
+        None,
+    ));
+
+    out.push(safety_claim(
+        "1.5",
+        "no collision, clearance of at least 0.8 d0, GME kept",
+        Exp1,
+        r,
+        "The simulation results confirm that the presented obstacle avoidance technique can \
+         successfully avoid static and dynamic obstacles while following the GME.",
+    ));
+    out.push(smoothness_claim(
+        "1.6",
+        "a smooth path: one velocity reversal per obstacle in the way",
+        Exp1,
+        r,
+        "The simulation results confirm that the presented obstacle avoidance generates a \
+         smooth path without oscillations.",
+    ));
+    Ok(out)
+}
+
+/// No collision, GME kept, clearance ≥ 0.8 d0.
+fn safety_claim(
+    id: &str,
+    title: &str,
+    e: ExperimentId,
+    r: &PaperRun,
+    paper: &'static str,
+) -> Claim {
+    let mut c = Checks::default();
+    c.safe(r);
+    let mt = &r.metrics;
+    c.claim(
+        Head::new(id, title, e, ClaimScope::EscapeAlone, paper),
+        format!(
+            "no collision, GME kept, min clearance ≥ 0.8 d0 = {}",
+            m(clearance_floor_m(r.scenario()))
+        ),
+        format!(
+            "{}; min clearance {}{}",
+            outcome_text(mt),
+            opt_m(mt.min_clearance_m),
+            nearest_obstacle_text(mt)
+        ),
+        None,
+    )
+}
+
+/// Number of obstacles of a run that block the follow track.
+fn blockers(mt: &Metrics) -> u32 {
+    mt.obstacles.iter().filter(|o| o.blocks_track).count() as u32
+}
+
+/// At most one velocity reversal per obstacle in the way.
+fn smoothness_claim(
+    id: &str,
+    title: &str,
+    e: ExperimentId,
+    r: &PaperRun,
+    paper: &'static str,
+) -> Claim {
+    let mt = &r.metrics;
+    let allowed = blockers(mt);
+    let mut c = Checks::default();
+    c.check(mt.oscillations <= allowed, || {
+        format!(
+            "{} reversals for {} obstacle(s) in the way",
+            mt.oscillations, allowed
+        )
+    });
+    c.claim(
+        Head::new(id, title, e, ClaimScope::EscapeAlone, paper),
+        format!(
+            "at most one velocity reversal per obstacle in the way (a clean side-step and \
+             return counts 1): ≤ {allowed}"
+        ),
+        format!(
+            "{} reversals ({} sideways, {} vertical); jerk RMS {:.2} m/s³",
+            mt.oscillations, mt.sideways_reversals, mt.vertical_reversals, mt.jerk_rms_mps3
+        ),
+        None,
+    )
+}
+
+/// The paper's words on avoiding the box at every speed (experiment 2).
+const EXP2_AVOIDED: &str = "Unlike the existing obstacle avoidance techniques, the presented \
+    collision avoidance technique can successfully avoid the obstacle while following GME at \
+    high speeds.";
+
+/// Time to move `dist_m` sideways from rest, accelerating at `accel_mps2` up
+/// to `speed_mps` and holding it, s.
+///
+/// ```
+/// use escapefield_report::claims::side_step_time_s;
+/// // 5.8 m at up to 5 m/s with 5 m/s²: 1 s to reach 5 m/s (2.5 m), then 3.3 m at 5 m/s.
+/// assert!((side_step_time_s(5.8, 5.0, 5.0) - 1.66).abs() < 1e-9);
+/// // 1 m is covered before reaching 5 m/s: sqrt(2 * 1 / 5).
+/// assert!((side_step_time_s(1.0, 5.0, 5.0) - 0.4f64.sqrt()).abs() < 1e-12);
+/// ```
+pub fn side_step_time_s(dist_m: f64, speed_mps: f64, accel_mps2: f64) -> f64 {
+    let ramp_m = speed_mps * speed_mps / (2.0 * accel_mps2);
+    if dist_m <= ramp_m {
+        (2.0 * dist_m / accel_mps2).sqrt()
+    } else {
+        speed_mps / accel_mps2 + (dist_m - ramp_m) / speed_mps
+    }
+}
+
+/// What the vehicle can physically do against the box of an experiment-2
+/// scenario: the latest turn start that still clears it sideways, against
+/// how far ahead the lidar sees it, and the distance to stop.
+pub fn box_feasibility_text(s: &Scenario) -> String {
+    let d = &s.drone;
+    let v = gme_speed_mps(s);
+    let side_m = needed_right_m(s, 0);
+    let t_s = side_step_time_s(side_m, d.sideways_speed_mps, d.max_accel_mps2);
+    let latest_m = v * t_s;
+    let stop_m = v * v / (2.0 * d.max_accel_mps2);
+    let verdict = if latest_m < s.sensor.range_m || stop_m < s.sensor.range_m {
+        "the vehicle can do it"
+    } else {
+        "the vehicle cannot side-step in time, it must slow down"
+    };
+    format!(
+        "Physically: a {} side-step at up to V_m = {} m/s with {} m/s² takes {t_s:.2} s, so at \
+         {v:.0} m/s it must start at least {latest_m:.1} m before the box; the lidar sees it \
+         {:.0} m ahead, and stopping from {v:.0} m/s takes {stop_m:.1} m: {verdict}",
+        m(side_m),
+        num2(d.sideways_speed_mps),
+        num2(d.max_accel_mps2),
+        s.sensor.range_m
+    )
+}
+
+fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+    use ExperimentId::Exp2;
+    let mut out = Vec::new();
+    let mut turns: Vec<(f64, Option<f64>)> = Vec::new();
+    let mut latest: Vec<String> = Vec::new();
+    for (k, file) in EXP2_FILES.iter().enumerate() {
+        let r = runs.get(&RunSpec::new(Exp2, file, PlannerKind::Escape))?;
+        let s = r.scenario();
+        let v = gme_speed_mps(s);
+        let (o, p) = seen(r, 0)?;
+        turns.push((v, o.turn_start_distance_m));
+        let t_s = side_step_time_s(
+            needed_right_m(s, 0),
+            s.drone.sideways_speed_mps,
+            s.drone.max_accel_mps2,
+        );
+        latest.push(format!("{v:.0} m/s: {:.1} m", v * t_s));
+        let mut c = Checks::default();
+        c.safe(r);
+        let head = Head::new(
+            &format!("2.{}", k + 1),
+            &format!("the box is avoided at {v:.0} m/s"),
+            Exp2,
+            ClaimScope::EscapeAlone,
+            EXP2_AVOIDED,
+        );
+        let expected = format!(
+            "at {v:.0} m/s: no collision, GME kept, min clearance ≥ 0.8 d0 = {}",
+            m(clearance_floor_m(s))
+        );
+        let measured = format!("{}; {}", outcome_text(&r.metrics), obstacle_text(&p, o));
+        out.push(c.claim(head, expected, measured, Some(box_feasibility_text(s))));
+    }
+    let mut c = Checks::default();
+    for w in turns.windows(2) {
+        let ((v0, d0), (v1, d1)) = (w[0], w[1]);
+        c.check(matches!((d0, d1), (Some(a), Some(b)) if b > a), || {
+            format!(
+                "the turn starts {} out at {v1:.0} m/s, not farther than {} at {v0:.0} m/s",
+                opt_m(d1),
+                opt_m(d0)
+            )
+        });
+    }
+    let measured: Vec<String> = turns
+        .iter()
+        .map(|(v, d)| format!("{v:.0} m/s: {}", opt_m(*d)))
+        .collect();
+    out.push(
+        c.claim(
+            Head::new(
+                &format!("2.{}", EXP2_FILES.len() + 1),
+                "the turn starts farther from the box the faster the GME",
+                Exp2,
+                ClaimScope::EscapeAlone,
+                "The drone automatically selects the escape force activation point based on the \
+         velocity and the turning distance from the obstacle increases for higher drone speeds.",
+            ),
+            "the turn-start distance (clearance to the box when the turn starts) grows from each \
+         speed to the next"
+                .to_string(),
+            measured.join(", "),
+            Some(format!(
+                "Physically, the latest turn start that still clears the box sideways grows with \
+             the speed ({}), all within the lidar's range",
+                latest.join(", ")
+            )),
+        ),
+    );
+    Ok(out)
+}
+
+fn exp3_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+    use ExperimentId::Exp3;
+    let spec = RunSpec::new(Exp3, EXP3_FILE, PlannerKind::Escape);
+    let r = runs.get(&spec)?;
+    let still = runs.get(&RunSpec {
+        variant: Variant::ObstaclesStill,
+        ..spec
+    })?;
+    let (o, p) = seen(r, 0)?;
+    let mut out = Vec::new();
+
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::Left, PassSide::Right]);
+    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
+        format!(
+            "altitude changed by {} (> {LEVEL_M} m)",
+            m(o.max_vertical_offset_m)
+        )
+    });
+    c.safe(r);
+    out.push(c.claim(
+        Head::new(
+            "3.1",
+            "the intruder is side-stepped horizontally",
+            Exp3,
+            ClaimScope::EscapeAlone,
+            "The drone changes its horizontal direction to avoid the obstacle.",
+        ),
+        format!(
+            "intruder #0: passed left or right; vertical ≤ {LEVEL_M} m; no collision; clearance ≥ \
+             0.8 d0 = {}",
+            m(clearance_floor_m(r.scenario()))
+        ),
+        format!("{}; {}", outcome_text(&r.metrics), obstacle_text(&p, o)),
+        None,
+    ));
+
+    let (os, _) = seen(still, 0)?;
+    let (v_moving, v_still) = (
+        closing_speed_mps(r.scenario(), 0),
+        closing_speed_mps(still.scenario(), 0),
+    );
+    let mut c = Checks::default();
+    c.check(
+        matches!((o.turn_start_distance_m, os.turn_start_distance_m), (Some(a), Some(b)) if a > b),
+        || {
+            format!(
+                "the turn starts {} out closing at {v_moving:.0} m/s, not farther than {} at \
+                 {v_still:.0} m/s",
+                opt_m(o.turn_start_distance_m),
+                opt_m(os.turn_start_distance_m)
+            )
+        },
+    );
+    let ratio = match (o.turn_start_distance_m, os.turn_start_distance_m) {
+        (Some(a), Some(b)) if b > 0.0 => format!(
+            " ({:.2} times; closing speeds {:.2} times)",
+            a / b,
+            v_moving / v_still.max(f64::EPSILON)
+        ),
+        _ => String::new(),
+    };
+    out.push(c.claim(
+        Head::new(
+            "3.2",
+            "the turn start follows from the relative velocity",
+            Exp3,
+            ClaimScope::EscapeAlone,
+            "The path initial turning position is calculated automatically by using the relative \
+         velocity of the drone and the obstacle.",
+        ),
+        format!(
+            "the turn starts farther from the intruder closing at {v_moving:.0} m/s than from \
+             the same sphere held still (closing at {v_still:.0} m/s)"
+        ),
+        format!(
+            "{} closing at {v_moving:.0} m/s, {} at {v_still:.0} m/s{ratio}",
+            opt_m(o.turn_start_distance_m),
+            opt_m(os.turn_start_distance_m)
+        ),
+        None,
+    ));
+    Ok(out)
+}
+
+/// Largest x the drone reached, m.
+fn max_x_m(r: &PaperRun) -> f64 {
+    r.log
+        .rows
+        .iter()
+        .map(|row| row.pos_m.x)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Whether the run collided with obstacle `i`.
+fn hit(mt: &Metrics, i: usize) -> bool {
+    mt.collision_with.as_deref() == Some(format!("obstacle {i}").as_str())
+}
+
+/// The far (largest-x) face of obstacles `ids` of a scenario, m.
+fn far_x_m(s: &Scenario, ids: &[usize]) -> f64 {
+    let world = World::new(s);
+    ids.iter()
+        .filter(|&&i| i < world.len())
+        .map(|&i| world.bounds(i).1.x)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The escape and the comparison claims of section IV-B.
+fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+    use ClaimScope::{Comparison, EscapeAlone};
+    use ExperimentId::Comparison as Cmp;
+    let esc = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Escape))?;
+    let dapf = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Dapf))?;
+    let apf = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Apf))?;
+    let s = esc.scenario();
+    let floor = clearance_floor_m(s);
+    let pair_end_x = far_x_m(s, &[0, 1]);
+    let mut out = Vec::new();
+
+    // 4.1 escape straight through the pair
+    let ((a, pa), (b, pb)) = (seen(esc, 0)?, seen(esc, 1)?);
+    let mut c = Checks::default();
+    for (o, p) in [(a, &pa), (b, &pb)] {
+        check_side(&mut c, p, o.index, &[PassSide::None]);
+        check_no_change(&mut c, o);
+        c.check(o.min_clearance_m >= floor, || {
+            format!(
+                "clearance {} to #{} < 0.8 d0",
+                m(o.min_clearance_m),
+                o.index
+            )
+        });
+    }
+    out.push(c.claim(
+        Head::new(
+            "4.1",
+            "escape: straight through the symmetric pair",
+            Cmp,
+            EscapeAlone,
+            "The proposed obstacle avoidance technique and the D-APF can avoid symmetrical \
+         obstacles.",
+        ),
+        format!(
+            "escape: straight between the pair #0, #1: offsets abeam ≤ {NO_CHANGE_M} m; clearance \
+             ≥ 0.8 d0 = {}",
+            m(floor)
+        ),
+        format!(
+            "#0: {}. #1: {}",
+            obstacle_text(&pa, a),
+            obstacle_text(&pb, b)
+        ),
+        None,
+    ));
+
+    // 4.2 escape side-steps the box
+    let (o, p) = seen(esc, 2)?;
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::Right]);
+    check_range(
+        &mut c,
+        "sideways offset",
+        o.max_sideways_offset_m,
+        BOX_SIDESTEP_M,
+    );
+    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
+        format!(
+            "altitude changed by {} (> {LEVEL_M} m)",
+            m(o.max_vertical_offset_m)
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.2",
+            "escape: the box is side-stepped to the right by 4 to 7 m at constant altitude",
+            Cmp,
+            EscapeAlone,
+            "The proposed obstacle avoidance technique chooses the shortest path by changing the \
+         horizontal displacement to 4 m and follows the movement of the GME at 5 m/s.",
+        ),
+        format!(
+            "escape: box #2 passed right; sideways offset {} to {} m (the paper: 4 m; {} clears \
+             its edge by d0 with the airframe's radius); vertical ≤ {LEVEL_M} m",
+            BOX_SIDESTEP_M.0,
+            BOX_SIDESTEP_M.1,
+            m(needed_right_m(s, 2))
+        ),
+        obstacle_text(&p, o),
+        None,
+    ));
+
+    out.push(safety_claim(
+        "4.3",
+        "escape: no collision, clearance of at least 0.8 d0, GME kept",
+        Cmp,
+        esc,
+        "The proposed obstacle avoidance technique ... follows the movement of the GME at 5 m/s \
+         in the positive X-direction.",
+    ));
+    out.push(smoothness_claim(
+        "4.4",
+        "escape: a smooth path",
+        Cmp,
+        esc,
+        "The proposed obstacle avoidance technique has smooth path compare to the D-APF as \
+         shown in the enlarged section of Fig. 9.",
+    ));
+
+    // 4.5 D-APF passes the pair
+    let ((da, _), (db, _)) = (seen(dapf, 0)?, seen(dapf, 1)?);
+    let mut c = Checks::default();
+    for i in [0, 1] {
+        c.check(!hit(&dapf.metrics, i), || collision_text(&dapf.metrics));
+    }
+    let dapf_x = max_x_m(dapf);
+    c.check(dapf_x > pair_end_x, || {
+        format!(
+            "never got past the pair (x ≤ {:.1} m; the pair ends at x = {pair_end_x:.1} m)",
+            dapf_x
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.5",
+            "D-APF passes the symmetric pair",
+            Cmp,
+            Comparison,
+            "The proposed obstacle avoidance technique and the D-APF can avoid symmetrical \
+         obstacles.",
+        ),
+        format!("D-APF: past the pair (x > {pair_end_x:.1} m) without touching it"),
+        format!(
+            "reached x = {dapf_x:.1} m; clearance {} to #0, {} to #1",
+            m(da.min_clearance_m),
+            m(db.min_clearance_m)
+        ),
+        None,
+    ));
+
+    // 4.6 D-APF climbs about 6 m over the box
+    let (o, p) = seen(dapf, 2)?;
+    let mut c = Checks::default();
+    check_side(&mut c, &p, o.index, &[PassSide::Over]);
+    check_range(&mut c, "climb", o.max_vertical_offset_m, DAPF_CLIMB_M);
+    out.push(c.claim(
+        Head::new(
+            "4.6",
+            "D-APF climbs about 6 m over the box",
+            Cmp,
+            Comparison,
+            "The D-APF changes its vertical direction and achieves 6 m of displacement from the \
+         original path to avoid the bridge-shaped obstacle."),
+        format!(
+            "D-APF: box #2 passed over; climb {} to {} m ({} clears its top by d0)",
+            DAPF_CLIMB_M.0,
+            DAPF_CLIMB_M.1,
+            m(needed_climb_m(s, 2))
+        ),
+        format!("{}; {}", outcome_text(&dapf.metrics), obstacle_text(&p, o)),
+        Some(
+            "Our D-APF is built from the paper's description of its ref. [20] (whose text is not \
+             at hand, see docs/method.md), so its climb need not match the paper's"
+                .to_string(),
+        ),
+    ));
+
+    // 4.7 fewer oscillations than D-APF
+    let (me, md) = (&esc.metrics, &dapf.metrics);
+    let mut c = Checks::default();
+    c.check(me.oscillations < md.oscillations, || {
+        format!(
+            "the escape reversed {} times ({} sideways, {} vertical), D-APF {} times ({} \
+             sideways, {} vertical)",
+            me.oscillations,
+            me.sideways_reversals,
+            me.vertical_reversals,
+            md.oscillations,
+            md.sideways_reversals,
+            md.vertical_reversals
+        )
+    });
+    let osc_note = (md.oscillations <= blockers(md)).then(|| {
+        "Our D-APF climbs over and comes back down in one clean reversal, without the \
+         oscillation the paper's D-APF shows: it is built from the paper's description of ref. \
+         [20], whose text is not at hand"
+            .to_string()
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.7",
+            "the escape force oscillates less than D-APF",
+            Cmp,
+            Comparison,
+            "Similar to the general APFs, the D-APF produces some oscillations when the obstacles \
+         are encountered.",
+        ),
+        "fewer velocity reversals for the escape force than for D-APF".to_string(),
+        format!(
+            "escape {}, D-APF {}{}",
+            me.oscillations,
+            md.oscillations,
+            if md.collided { " (D-APF collided)" } else { "" }
+        ),
+        osc_note,
+    ));
+
+    // 4.8 lower jerk than D-APF
+    let mut c = Checks::default();
+    c.check(me.jerk_rms_mps3 < md.jerk_rms_mps3, || {
+        format!(
+            "the escape's RMS jerk {:.2} m/s³ is not below D-APF's {:.2} m/s³",
+            me.jerk_rms_mps3, md.jerk_rms_mps3
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.8",
+            "the escape force has a lower jerk than D-APF",
+            Cmp,
+            Comparison,
+            "The proposed obstacle avoidance technique has smooth path compare to the D-APF.",
+        ),
+        "lower RMS jerk for the escape force than for D-APF".to_string(),
+        format!(
+            "escape {:.2} m/s³, D-APF {:.2} m/s³",
+            me.jerk_rms_mps3, md.jerk_rms_mps3
+        ),
+        None,
+    ));
+
+    // 4.9 the general APF fails between the pair
+    let ma = &apf.metrics;
+    let apf_x = max_x_m(apf);
+    let stuck = apf_x <= pair_end_x;
+    let hit_pair = hit(ma, 0) || hit(ma, 1);
+    let ((aa, _), (ab, _)) = (seen(apf, 0)?, seen(apf, 1)?);
+    let mut c = Checks::default();
+    c.check(stuck || hit_pair, || {
+        format!(
+            "the APF got through the pair (clearance {} and {}) and reached x = {apf_x:.1} m; \
+             then: {}",
+            m(aa.min_clearance_m),
+            m(ab.min_clearance_m),
+            outcome_text(ma)
+        )
+    });
+    let rho0 = apf_rho0_m(apf.scenario());
+    let apf_note = (!stuck && !hit_pair).then(|| {
+        format!(
+            "Both cylinders lie within the APF's influence distance rho0 = {rho0:.1} m; on the \
+             centre line their sideways pushes cancel, and their backward parts do not outweigh \
+             the attraction toward the follow point moving ahead, so our textbook APF (Khatib \
+             1986, parameters in the apf module) passes; the paper does not give its APF's \
+             parameters"
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.9",
+            "the general APF fails at the symmetric pair",
+            Cmp,
+            Comparison,
+            "The general APF fails to avoid symmetrical obstacles and to continue following the \
+             GME.",
+        ),
+        format!(
+            "general APF: collides with the pair or never gets past it (x ≤ {pair_end_x:.1} m)"
+        ),
+        format!(
+            "reached x = {apf_x:.1} m; clearance {} to #0, {} to #1; {}",
+            m(aa.min_clearance_m),
+            m(ab.min_clearance_m),
+            outcome_text(ma)
+        ),
+        apf_note,
+    ));
+
+    // 4.10 shorter path than D-APF
+    let mut c = Checks::default();
+    c.check(!me.collided && !md.collided, || {
+        format!(
+            "not comparable: {}",
+            [(&"escape", me), (&"D-APF", md)]
+                .iter()
+                .filter(|(_, mt)| mt.collided)
+                .map(|(n, mt)| format!("{n} {}", collision_text(mt)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    });
+    c.check(me.path_length_m < md.path_length_m, || {
+        format!(
+            "the escape flew {:.1} m, D-APF {:.1} m",
+            me.path_length_m, md.path_length_m
+        )
+    });
+    out.push(c.claim(
+        Head::new(
+            "4.10",
+            "the escape force flies a shorter path than D-APF",
+            Cmp,
+            Comparison,
+            "The D-APF ... adapts the drone altitude to prevent collisions while following the \
+             GME, but the generated path is usually and unnecessarily longer.",
+        ),
+        "a shorter path for the escape force than for D-APF over the same run".to_string(),
+        format!(
+            "escape {:.1} m, D-APF {:.1} m",
+            me.path_length_m, md.path_length_m
+        ),
+        None,
+    ));
+    Ok(out)
+}
+
+/// The APF's influence distance in a scenario (its `[planner.apf]` override or the default), m.
+fn apf_rho0_m(s: &Scenario) -> f64 {
+    s.planner
+        .get("apf")
+        .and_then(|t| t.get("rho0_m"))
+        .and_then(|v| v.as_float())
+        .unwrap_or(ApfParams::default().rho0_m)
+}
+
+/// How many claims reproduced, of how many, for one scope (or all with `None`).
+pub fn tally(claims: &[Claim], scope: Option<ClaimScope>) -> (usize, usize) {
+    let of_scope: Vec<&Claim> = claims
+        .iter()
+        .filter(|c| scope.is_none_or(|s| c.scope == s))
+        .collect();
+    (
+        of_scope.iter().filter(|c| c.reproduced).count(),
+        of_scope.len(),
+    )
+}

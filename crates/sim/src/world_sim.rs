@@ -1,0 +1,249 @@
+//! The simulated world around the drone, with no on-board code in it: the
+//! obstacles, the GME and its reports, the wind, the vehicle, the lidar, and
+//! collision and clearance bookkeeping. [`crate::run`] drives it with the
+//! on-board planners; a MAVLink face can drive it with external setpoints.
+
+use escapefield_onboard::perception::{ExactObstacle, LidarScan};
+use escapefield_scenario::{Dynamics, Scenario, SensorKind};
+use escapefield_sensor::{oracle_obstacles, Lidar};
+use escapefield_vehicle::{
+    PointMass, PointMassConfig, Quadrotor, QuadrotorConfig, RigidBodyState, VehicleModel,
+    VelocityCommand,
+};
+use escapefield_world::gme::{Gme, ReportChannel, ReportSample};
+use escapefield_world::route::RouteSample;
+use escapefield_world::wind::Wind;
+use escapefield_world::World;
+
+use crate::log::{Collision, CollisionWith};
+
+/// The physics step, s (500 Hz: the quadrotor's attitude loop runs every second step).
+pub const PHYSICS_DT_S: f64 = 0.002;
+
+/// The climb ends when the drone first comes within this distance of its
+/// minimum altitude, m (interfaces.md).
+pub const CLIMB_DONE_MARGIN_M: f64 = 0.5;
+
+/// A seed for one random stream of a run, derived from the scenario's seed
+/// (splitmix64), so that the streams are independent of each other.
+pub fn stream_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Physics steps per period of a rate, at least 1.
+pub fn steps_per(rate_hz: f64) -> u64 {
+    ((1.0 / (rate_hz * PHYSICS_DT_S)).round() as u64).max(1)
+}
+
+fn make_vehicle(s: &Scenario) -> Box<dyn VehicleModel> {
+    let d = &s.drone;
+    match d.dynamics {
+        Dynamics::Quadrotor => Box::new(Quadrotor::new(QuadrotorConfig {
+            start_m: d.start,
+            start_yaw_rad: 0.0,
+            max_tilt_rad: d.max_tilt_deg.to_radians(),
+            max_speed_mps: d.max_speed_mps,
+            climb_speed_mps: d.climb_speed_mps,
+            descent_speed_mps: d.descent_speed_mps,
+            ..QuadrotorConfig::default()
+        })),
+        Dynamics::PointMass => Box::new(PointMass::new(PointMassConfig {
+            start_m: d.start,
+            start_yaw_rad: 0.0,
+            max_accel_mps2: d.max_accel_mps2,
+            max_speed_mps: d.max_speed_mps,
+            climb_speed_mps: d.climb_speed_mps,
+            descent_speed_mps: d.descent_speed_mps,
+            ..PointMassConfig::default()
+        })),
+    }
+}
+
+/// The simulated world of one scenario, stepped at [`PHYSICS_DT_S`].
+pub struct Simulation {
+    scenario: Scenario,
+    world: World,
+    gme: Gme,
+    channel: ReportChannel,
+    wind: Wind,
+    vehicle: Box<dyn VehicleModel>,
+    lidar: Option<Lidar>,
+    scan_every: u64,
+    moving: bool,
+    step: u64,
+    climbed: bool,
+    min_clearance_m: f64,
+    collision: Option<Collision>,
+}
+
+impl Simulation {
+    /// The world of `scenario` at t = 0, the drone landed at its start.
+    pub fn new(scenario: &Scenario) -> Simulation {
+        let mut world = World::new(scenario);
+        world.set_time(0.0);
+        let lidar = match scenario.sensor.kind {
+            SensorKind::Lidar | SensorKind::Lidar2d => Some(Lidar::new(
+                &scenario.sensor,
+                stream_seed(scenario.seed, 3),
+            )),
+            SensorKind::Oracle => None,
+        };
+        let vehicle = make_vehicle(scenario);
+        let start = vehicle.state().pos_m;
+        let min_clearance_m = world
+            .clearance(start, scenario.drone.radius_m)
+            .map_or(f64::INFINITY, |(c, _)| c);
+        let moving = (0..world.len()).any(|i| world.obstacle(i).moving);
+        Simulation {
+            gme: Gme::from_scenario(scenario),
+            channel: ReportChannel::new(&scenario.follow, stream_seed(scenario.seed, 1)),
+            wind: Wind::new(&scenario.wind, stream_seed(scenario.seed, 2)),
+            scan_every: steps_per(scenario.sensor.rate_hz),
+            scenario: scenario.clone(),
+            world,
+            vehicle,
+            lidar,
+            moving,
+            step: 0,
+            climbed: false,
+            min_clearance_m,
+            collision: None,
+        }
+    }
+
+    /// The scenario simulated.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The world's obstacles at the current time.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Simulated time, s.
+    pub fn t_s(&self) -> f64 {
+        self.step as f64 * PHYSICS_DT_S
+    }
+
+    /// Physics steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// The vehicle's true state.
+    pub fn truth(&self) -> RigidBodyState {
+        self.vehicle.state()
+    }
+
+    /// The vehicle's true yaw, rad.
+    pub fn yaw_rad(&self) -> f64 {
+        self.vehicle.yaw_rad()
+    }
+
+    /// The GME's true state now.
+    pub fn gme_state(&self) -> RouteSample {
+        self.gme.state(self.t_s())
+    }
+
+    /// Whether the drone has finished its climb (come within
+    /// [`CLIMB_DONE_MARGIN_M`] of its minimum altitude).
+    pub fn climbed(&self) -> bool {
+        self.climbed
+    }
+
+    /// The GME position reports that have arrived by now and not been taken yet.
+    pub fn poll_reports(&mut self) -> Vec<ReportSample> {
+        let t_s = self.t_s();
+        self.channel.poll(t_s, &self.gme)
+    }
+
+    /// Whether the lidar takes a scan at this step (never for the oracle).
+    pub fn scan_due(&self) -> bool {
+        self.lidar.is_some() && self.step % self.scan_every == 0
+    }
+
+    /// A lidar scan from the drone's current pose, `None` for the oracle sensor.
+    pub fn scan(&mut self) -> Option<LidarScan> {
+        let t_s = self.t_s();
+        let truth = self.vehicle.state();
+        let world = &self.world;
+        self.lidar
+            .as_mut()
+            .map(|l| l.scan(world, t_s, truth.pos_m, truth.world_from_body))
+    }
+
+    /// The exact obstacles within the sensor's range (the `oracle` sensor).
+    pub fn oracle(&self) -> Vec<ExactObstacle> {
+        oracle_obstacles(
+            &self.world,
+            self.vehicle.state().pos_m,
+            self.scenario.sensor.range_m,
+        )
+    }
+
+    /// The minimum clearance since the last call, m (`f64::INFINITY` with no
+    /// obstacle), and starts a new minimum.
+    pub fn take_min_clearance(&mut self) -> f64 {
+        std::mem::replace(&mut self.min_clearance_m, f64::INFINITY)
+    }
+
+    /// The first collision, if there was one (then the simulation does not step any more).
+    pub fn collision(&self) -> Option<Collision> {
+        self.collision
+    }
+
+    /// One physics step under `command`. Returns the collision if this step
+    /// made the first one; after a collision it does nothing.
+    pub fn step(&mut self, command: &VelocityCommand) -> Option<Collision> {
+        if self.collision.is_some() {
+            return None;
+        }
+        let t_s = self.t_s();
+        let radius_m = self.scenario.drone.radius_m;
+        let wind_mps = self.wind.sample(t_s);
+        let p0 = self.vehicle.state().pos_m;
+        self.vehicle.step(PHYSICS_DT_S, command, wind_mps);
+        self.step += 1;
+        let t1 = self.t_s();
+        if self.moving {
+            self.world.set_time(t1);
+        }
+        let p1 = self.vehicle.state().pos_m;
+        if !self.climbed && p1.z >= self.scenario.drone.min_altitude_m - CLIMB_DONE_MARGIN_M {
+            self.climbed = true;
+        }
+        if let Some((c, _)) = self.world.clearance(p1, radius_m) {
+            self.min_clearance_m = self.min_clearance_m.min(c);
+        }
+        let hit = self
+            .world
+            .sweep(p0, p1, radius_m)
+            .map(|(frac, i)| (frac, CollisionWith::Obstacle(i)));
+        let ground = (self.climbed && p1.z <= radius_m).then(|| {
+            let dz = p0.z - p1.z;
+            let frac = if dz > 0.0 {
+                ((p0.z - radius_m) / dz).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            (frac, CollisionWith::Ground)
+        });
+        let first = match (hit, ground) {
+            (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+            (a, b) => a.or(b),
+        };
+        let (frac, with) = first?;
+        self.min_clearance_m = self.min_clearance_m.min(0.0);
+        let c = Collision {
+            t_s: t_s + PHYSICS_DT_S * frac,
+            pos_m: p0 + (p1 - p0) * frac,
+            with,
+        };
+        self.collision = Some(c);
+        Some(c)
+    }
+}
