@@ -28,13 +28,13 @@ fn check_exp1(sensor: SensorKind) {
     let m = fly(&s, PlannerKind::Escape);
     let d0 = s.drone.clearance_m;
     assert!(!m.collided, "{sensor:?}: collided at {:?}", m.first_collision_s);
+    let clearance_m = m.min_clearance_m.unwrap_or(f64::INFINITY);
     assert!(
-        m.min_clearance_m >= 0.8 * d0,
-        "{sensor:?}: min clearance {:.2} m < 0.8 d0",
-        m.min_clearance_m
+        clearance_m >= 0.8 * d0,
+        "{sensor:?}: min clearance {clearance_m:.2} m < 0.8 d0"
     );
-    assert_eq!(m.obstacles[1].side, "right", "{sensor:?}: box");
-    assert_eq!(m.obstacles[2].side, "over", "{sensor:?}: lying cylinder");
+    assert_eq!(m.obstacles[1].side.as_str(), "right", "{sensor:?}: box");
+    assert_eq!(m.obstacles[2].side.as_str(), "over", "{sensor:?}: lying cylinder");
 }
 
 #[test]

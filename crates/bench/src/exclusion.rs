@@ -6,8 +6,13 @@
 //! acceleration limit, each stretch as fast as the horizontal speed limit and
 //! the climb and descent limits allow, from the end of an ideal climb (at the
 //! climb speed) on; it waits wherever going on would take it ahead of its
-//! follow point along the follow track. Its distance to the follow point is
-//! checked from 20 s after the climb on, as the run's `gme_lost` is.
+//! follow point along the follow track. Its progress is the time of the
+//! nearest point of the follow track; while it is not waiting, how far it
+//! has fallen behind is the distance from the follow point of that time to
+//! the follow point now,
+//! checked from 20 s after the climb on, as the run's `gme_lost` is. (Not the
+//! distance to the optimum itself: where the optimum cuts a corner it runs up
+//! to the corridor's width away from the road by choice, not by need.)
 
 use escapefield_onboard::follow::follow_point;
 use escapefield_scenario::Scenario;
@@ -29,7 +34,7 @@ const PATH_STEP_M: f64 = 0.5;
 /// What the model found for one scene at one speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LagCheck {
-    /// Largest distance from the model drone to its follow point in the checked window, m.
+    /// Largest distance the model drone fell behind its follow point in the checked window, m.
     pub max_lag_m: f64,
     /// Whether that exceeds [`LOST_DISTANCE_M`]: the scene is reported apart.
     pub excluded: bool,
@@ -93,11 +98,13 @@ pub fn optimum_lag(scenario: &Scenario, path_m: &[DVec3]) -> LagCheck {
             credit -= step_s[j];
             j += 1;
         }
-        if j + 1 < pts.len() && progress_s[j + 1] > t + 1e-9 {
+        let waiting = j + 1 < pts.len() && progress_s[j + 1] > t + 1e-9;
+        if waiting {
             credit = credit.min(DT_S); // waiting for the follow point: no time banked
         }
-        if t >= check_from {
-            max_lag = max_lag.max(pts[j].distance(follow(t)));
+        // Waiting, it is not behind (its next point is still ahead of the follow point).
+        if t >= check_from && !waiting && progress_s[j] < t {
+            max_lag = max_lag.max(follow(progress_s[j]).distance(follow(t)));
         }
         t += DT_S;
     }

@@ -8,7 +8,7 @@
 //! whose payload does not parse, is dropped and counted, and decoding goes on
 //! at the next start byte.
 
-use mavlink::ardupilotmega::MavMessage;
+use mavlink::dialects::ardupilotmega::MavMessage;
 use mavlink::{MavHeader, MavlinkVersion, Message};
 use serde::Serialize;
 

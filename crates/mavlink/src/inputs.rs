@@ -11,7 +11,7 @@ use escapefield_onboard::perception::{
 };
 use escapefield_onboard::types::VehicleState;
 use glam::{DQuat, DVec3};
-use mavlink::ardupilotmega::{
+use mavlink::dialects::ardupilotmega::{
     MavFrame, MavSensorOrientation, DISTANCE_SENSOR_DATA, FOLLOW_TARGET_DATA,
     GLOBAL_POSITION_INT_DATA, LOCAL_POSITION_NED_DATA, OBSTACLE_DISTANCE_3D_DATA,
     OBSTACLE_DISTANCE_DATA,
@@ -164,7 +164,7 @@ pub fn decode_obstacle_distance(m: &OBSTACLE_DISTANCE_DATA, t_s: f64) -> Result<
             -cw_deg.to_radians()
         } else {
             // Clockwise from north; ENU azimuth is counter-clockwise from east.
-            (90.0 - cw_deg).to_radians()
+            (90.0f64 - cw_deg).to_radians()
         };
         angles_rad.push(angle);
         ranges_m.push(if d == u16::MAX || d > m.max_distance {

@@ -253,7 +253,7 @@ impl Geometry {
                         (rho, side(h) * half_length_m)
                     }
                 } else {
-                    (rho.min(radius_m), h.clamp(-half_length_m, half_length_m))
+                    (rho.min(radius_m), clamp_sym(h, half_length_m))
                 };
                 center_m + a * h_n + e_r * rho_n
             }
@@ -277,7 +277,7 @@ impl Geometry {
                     q[k_best] = side(q[k_best]) * h[k_best];
                 } else {
                     for k in 0..3 {
-                        q[k] = q[k].clamp(-h[k], h[k]);
+                        q[k] = clamp_sym(q[k], h[k]);
                     }
                 }
                 center_m + u[0] * q[0] + u[1] * q[1] + u[2] * q[2]
@@ -359,7 +359,7 @@ impl Geometry {
                 let h = if s.abs() > TIE_EPS {
                     side(s) * half_length_m
                 } else {
-                    h_ref.clamp(-half_length_m, half_length_m)
+                    clamp_sym(h_ref, half_length_m)
                 };
                 let n_perp = d_perp.length();
                 let radial = if n_perp > TIE_EPS {
@@ -389,7 +389,7 @@ impl Geometry {
                     let q = if s.abs() > TIE_EPS {
                         side(s) * h[k]
                     } else {
-                        rel.dot(u[k]).clamp(-h[k], h[k])
+                        clamp_sym(rel.dot(u[k]), h[k])
                     };
                     p += u[k] * q;
                 }
@@ -524,4 +524,10 @@ impl Geometry {
         let t_enter = t0.max(0.0);
         (t_enter <= t1 && t_enter.is_finite()).then_some(t_enter)
     }
+}
+
+/// `x` limited to `[-h, h]`; unlike `f64::clamp` it never panics (a negative
+/// or NaN `h`, which only malformed input can give, yields a finite answer or NaN, not a crash).
+fn clamp_sym(x: f64, h: f64) -> f64 {
+    x.max(-h).min(h)
 }

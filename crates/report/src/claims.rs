@@ -603,6 +603,7 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     let mut out = Vec::new();
     let mut turns: Vec<(f64, Option<f64>)> = Vec::new();
     let mut latest: Vec<String> = Vec::new();
+    let (mut latest_max_m, mut range_m) = (0.0_f64, f64::INFINITY);
     for (k, file) in EXP2_FILES.iter().enumerate() {
         let r = runs.get(&RunSpec::new(Exp2, file, PlannerKind::Escape))?;
         let s = r.scenario();
@@ -615,6 +616,8 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
             s.drone.max_accel_mps2,
         );
         latest.push(format!("{v:.0} m/s: {:.1} m", v * t_s));
+        latest_max_m = latest_max_m.max(v * t_s);
+        range_m = range_m.min(s.sensor.range_m);
         let mut c = Checks::default();
         c.safe(r);
         let head = Head::new(
@@ -635,11 +638,18 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     for w in turns.windows(2) {
         let ((v0, d0), (v1, d1)) = (w[0], w[1]);
         c.check(matches!((d0, d1), (Some(a), Some(b)) if b > a), || {
-            format!(
-                "the turn starts {} out at {v1:.0} m/s, not farther than {} at {v0:.0} m/s",
-                opt_m(d1),
-                opt_m(d0)
-            )
+            match (d0, d1) {
+                (_, None) => format!("no turn start at {v1:.0} m/s"),
+                (None, Some(b)) => format!(
+                    "the turn starts {} out at {v1:.0} m/s, but there is none at {v0:.0} m/s",
+                    m(b)
+                ),
+                (Some(a), Some(b)) => format!(
+                    "the turn starts {} out at {v1:.0} m/s, not farther than {} at {v0:.0} m/s",
+                    m(b),
+                    m(a)
+                ),
+            }
         });
     }
     let measured: Vec<String> = turns
@@ -661,9 +671,15 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
                 .to_string(),
             measured.join(", "),
             Some(format!(
-                "Physically, the latest turn start that still clears the box sideways grows with \
-             the speed ({}), all within the lidar's range",
-                latest.join(", ")
+                "Physically, the latest turn start that still clears the box sideways grows \
+                 with the speed ({}); the lidar sees {:.0} m ahead{}",
+                latest.join(", "),
+                range_m,
+                if latest_max_m < range_m {
+                    ", so the vehicle can do it at every speed"
+                } else {
+                    ""
+                }
             )),
         ),
     );
@@ -1018,14 +1034,25 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
         )
     });
     let rho0 = apf_rho0_m(apf.scenario());
+    let pair_clearance_m = aa.min_clearance_m.min(ab.min_clearance_m);
     let apf_note = (!stuck && !hit_pair).then(|| {
-        format!(
-            "Both cylinders lie within the APF's influence distance rho0 = {rho0:.1} m; on the \
-             centre line their sideways pushes cancel, and their backward parts do not outweigh \
-             the attraction toward the follow point moving ahead, so our textbook APF (Khatib \
-             1986, parameters in the apf module) passes; the paper does not give its APF's \
-             parameters"
-        )
+        if pair_clearance_m < rho0 {
+            format!(
+                "Both cylinders came within the APF's influence distance rho0 = {rho0:.1} m \
+                 (clearance {}); on the centre line their sideways pushes cancel, and their \
+                 backward parts did not outweigh the attraction toward the follow point moving \
+                 ahead, so our textbook APF (Khatib 1986, parameters in the apf module) passed; \
+                 the paper does not give its APF's parameters",
+                m(pair_clearance_m)
+            )
+        } else {
+            format!(
+                "The pair stayed beyond the APF's influence distance rho0 = {rho0:.1} m \
+                 (clearance {}), so the APF never felt it; the paper does not give its APF's \
+                 parameters",
+                m(pair_clearance_m)
+            )
+        }
     });
     out.push(c.claim(
         Head::new(

@@ -10,6 +10,7 @@ use escapefield_eval::figure::{
     LineStyle, Marker, MarkerShape, PathFigure, PathSeries, Region, Rgb, View,
 };
 use escapefield_eval::outputs::run_figure;
+use escapefield_eval::PassSide;
 use escapefield_onboard::planner::PlannerKind;
 use escapefield_world::obstacles::World;
 use glam::DVec3;
@@ -20,6 +21,7 @@ use crate::error::{io_err, ReportError};
 use crate::experiments::{
     ExperimentId, RunSpec, Variant, COMPARISON_FILE, EXP1_FILE, EXP2_FILES, EXP3_FILE,
 };
+use crate::passage::passage;
 use crate::runs::{progress_bar, PaperRun, Runs};
 
 /// The views of every experiment's figure, in the order the report shows them.
@@ -286,6 +288,21 @@ fn exp3_figure(runs: &Runs) -> Result<(PathFigure, String), ReportError> {
     ))
 }
 
+/// A path's legend text with how the run ended, or which way it went round its last obstacle.
+fn way_round_label(what: &str, r: &PaperRun) -> String {
+    if let Some(c) = r.log.collision {
+        return format!("{what}, collides at {:.1} s", c.t_s);
+    }
+    let last = r.metrics.obstacles.len().checked_sub(1);
+    match last.and_then(|i| passage(&r.log, i)).map(|p| p.side) {
+        Some(PassSide::Left) => format!("{what}, left of the box"),
+        Some(PassSide::Right) => format!("{what}, right of the box"),
+        Some(PassSide::Over) => format!("{what}, over the box"),
+        Some(PassSide::Under) => format!("{what}, under the box"),
+        _ => what.to_string(),
+    }
+}
+
 /// The comparison (Fig. 9): escape, D-APF and APF overlaid, the avoidance zoomed.
 fn comparison_figure(runs: &Runs) -> Result<(PathFigure, String), ReportError> {
     let mut fig = PathFigure::new(
@@ -314,8 +331,9 @@ fn comparison_figure(runs: &Runs) -> Result<(PathFigure, String), ReportError> {
             fig = with_obstacles(fig, r);
             first = false;
         }
+        let legend = way_round_label(label, r);
         fig = fig.path(
-            PathSeries::new(label, drone_points(r, max_x), color)
+            PathSeries::new(legend, drone_points(r, max_x), color)
                 .style(style)
                 .shadow(),
         );

@@ -114,15 +114,16 @@ pub fn render_html(doc: &Doc, base_dir: &Path) -> Result<String, ReportError> {
                 out.push_str("</ul>\n");
             }
             Block::Table(t) => table(t, &mut out),
-            Block::Figure { png, caption, .. } => {
+            Block::Figure { png, svg, caption } => {
                 let path = base_dir.join(png);
                 let bytes = std::fs::read(&path).map_err(io_err(&path))?;
                 out.push_str(&format!(
                     "<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\">\
-                     <figcaption>{}</figcaption></figure>\n",
+                     <figcaption>{} (vector: <code>{}</code>)</figcaption></figure>\n",
                     escape(caption),
                     base64::encode(&bytes),
-                    inline(caption)
+                    inline(caption),
+                    escape(&svg.display().to_string().replace('\\', "/"))
                 ));
             }
         }

@@ -1,7 +1,7 @@
 //! The report's content: the claims table, the experiments with their
 //! figures, and the metrics tables, as a [`Doc`].
 
-use escapefield_eval::Metrics;
+use escapefield_eval::{Metrics, PassSide};
 use escapefield_scenario::SensorKind;
 
 use crate::claims::{
@@ -12,6 +12,7 @@ use crate::doc::{Doc, Table};
 use crate::experiments::ExperimentId;
 use crate::figures::{view_title, FigureSet};
 use crate::fmt::{m, num2, opt_m};
+use crate::passage::passage;
 use crate::runs::{PaperRun, Runs};
 
 /// The sensor's name as the scenario file writes it.
@@ -127,7 +128,8 @@ pub fn obstacles_table(r: &PaperRun) -> Table {
             "obstacle",
             "shape",
             "blocks track",
-            "side",
+            "went (offset passing its centre)",
+            "side at closest approach",
             "min clearance",
             "max offset abeam sideways / vertical",
             "turn starts (clearance)",
@@ -139,10 +141,24 @@ pub fn obstacles_table(r: &PaperRun) -> Table {
             .obstacles
             .iter()
             .map(|o| {
+                let went = match passage(&r.log, o.index) {
+                    Some(p) => format!(
+                        "{} ({} sideways, {} vertical)",
+                        match p.side {
+                            PassSide::None => "straight on",
+                            PassSide::Ahead => "never passed it",
+                            side => side.as_str(),
+                        },
+                        m(p.sideways_m),
+                        m(p.vertical_m)
+                    ),
+                    None => "none".to_string(),
+                };
                 vec![
                     format!("#{}", o.index),
                     o.shape.clone(),
                     yes_no(o.blocks_track),
+                    went,
                     o.side.to_string(),
                     m(o.min_clearance_m),
                     format!(
@@ -163,10 +179,15 @@ pub fn obstacles_table(r: &PaperRun) -> Table {
 /// How the numbers are measured (the definitions behind the tables).
 fn definitions() -> Vec<String> {
     vec![
-        "**side**: the direction from an obstacle's nearest surface point to the drone at their \
-         closest approach, in the follow frame (along the GME heading, left, up), named by its \
-         largest component: left, right, over, under, or ahead (a head-on hit or a stop); none \
-         when the obstacle does not block the follow track."
+        "**went**: the way the drone went round an obstacle, from its track offset when it \
+         passed the obstacle's centre along the GME heading: left, right, over or under, named \
+         by the larger offset; straight on when both are at most 0.5 m; never passed it after a \
+         collision or a stop. The claims use this."
+            .to_string(),
+        "**side at closest approach** (`side` in `metrics.json`): the direction from an \
+         obstacle's nearest surface point to the drone at their closest approach, in the follow \
+         frame, named by its largest component; it reads \"ahead\" when the closest point is on \
+         the front face, as for a climb over a box's front edge."
             .to_string(),
         "**offset abeam**: the largest sideways or vertical displacement from the follow track \
          while the drone is beside the obstacle; a path the obstacle did not change stays near 0."
@@ -250,16 +271,16 @@ pub fn build_report(input: &ReportInput<'_>) -> Doc {
         doc.heading(2, format!("{} ({})", e.title(), e.paper_figure()), e.slug());
         doc.para(e.summary());
         if let Some(set) = input.figures.iter().find(|f| f.experiment == e) {
+            doc.para(format!(
+                "Figures (cf. the paper's {}): {}",
+                e.paper_figure(),
+                set.caption
+            ));
             for f in &set.files {
                 doc.figure(
                     f.png.clone(),
                     f.svg.clone(),
-                    format!(
-                        "{}, {}. {}",
-                        e.paper_figure(),
-                        view_title(f.view),
-                        set.caption
-                    ),
+                    format!("{}, {}", e.paper_figure(), view_title(f.view)),
                 );
             }
         }

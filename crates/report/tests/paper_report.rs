@@ -68,7 +68,10 @@ fn the_paper_command_writes_both_reports_with_the_claims_table_and_every_figure(
             .unwrap_or_else(|| panic!("no row for claim {}", c.id));
         assert!(row.contains(&format!(" | {verdict} | ")), "{row}");
     }
-    assert!(md.contains("![Fig. 9, top view."), "no comparison figure");
+    assert!(
+        md.contains("![Fig. 9, top view](figures/comparison-top.png)"),
+        "no comparison figure"
+    );
 
     // the HTML: self-contained, every figure embedded
     let html = std::fs::read_to_string(&report.report_html).unwrap();

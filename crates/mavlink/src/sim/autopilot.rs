@@ -6,7 +6,7 @@
 
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
-use mavlink::ardupilotmega::{
+use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavMessage, MavModeFlag, MavResult, PositionTargetTypemask,
     COMMAND_ACK_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
@@ -291,6 +291,7 @@ impl Autopilot {
                 request = Request::Message(params[0].max(0.0) as u32);
                 MavResult::MAV_RESULT_ACCEPTED
             }
+            #[allow(deprecated)]
             MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES => {
                 request = Request::Message(148);
                 MavResult::MAV_RESULT_ACCEPTED

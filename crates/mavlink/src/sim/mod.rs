@@ -29,7 +29,7 @@ use escapefield_sim::log::{LogRow, RunLog};
 use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
-use mavlink::ardupilotmega::{MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType};
+use mavlink::dialects::ardupilotmega::{MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType};
 
 use crate::codec::{DecodeCounters, Decoder, Encoder, Msg};
 use crate::geodetic::{LatLonAlt, LocalOrigin};
@@ -239,11 +239,9 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
 
     let mut boot_step: u64 = 0;
     let mut start_boot_step: Option<u64> = None;
-    let mut command = VelocityCommand::default();
     let mut rows: Vec<LogRow> = Vec::with_capacity((total_steps / plan_every + 2) as usize);
     let mut events: Vec<(f64, String)> = Vec::new();
     let mut peers: Vec<(u8, u8)> = Vec::new();
-    let mut ended_by_collision = false;
     let mut last_reported_behind = 0.0f64;
 
     let row_of = |sim: &mut Simulation, cmd: &VelocityCommand| {
@@ -324,9 +322,7 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         }
         if boot_step % every(1.0) == 0 || ap.changed {
             ap.changed = false;
-            let status = if ended_by_collision {
-                MavState::MAV_STATE_EMERGENCY
-            } else if ap.armed {
+            let status = if ap.armed {
                 MavState::MAV_STATE_ACTIVE
             } else {
                 MavState::MAV_STATE_STANDBY
@@ -424,7 +420,7 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
 
         // 3. One physics step under the mode's command.
         let truth = sim.truth();
-        command = ap.velocity_command(boot_s, truth.pos_m, sim.yaw_rad());
+        let command = ap.velocity_command(boot_s, truth.pos_m, sim.yaw_rad());
         let k = sim.steps();
         if k % plan_every == 0 {
             rows.push(row_of(&mut sim, &command));
@@ -434,7 +430,6 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         }
         if sim.step(&command).is_some() {
             rows.push(row_of(&mut sim, &command));
-            ended_by_collision = true;
             if let Some(c) = sim.collision() {
                 let e = format!("collision at t = {:.2} s with {:?}", c.t_s, c.with);
                 if !quiet {
@@ -453,7 +448,6 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
             last_reported_behind = behind;
         }
     }
-    let _ = command;
     let start_boot_s = start_boot_step.unwrap_or(0) as f64 * PHYSICS_DT_S;
     Ok(SimOutcome {
         log: RunLog {
@@ -487,7 +481,7 @@ fn handle(
     let truth = sim.truth();
     let yaw = sim.yaw_rad();
     let t_us = (t_s * 1e6).round() as u64;
-    let mut reply_to = |request: Request, send: &mut dyn FnMut(&MavMessage)| {
+    let reply_to = |request: Request, send: &mut dyn FnMut(&MavMessage)| {
         if let Request::Message(id) = request {
             match id {
                 49 => send(&telemetry::gps_global_origin(origin, t_us)),
@@ -514,6 +508,7 @@ fn handle(
             send(&ack);
             reply_to(request, send);
         }
+        #[allow(deprecated)]
         MavMessage::SET_MODE(m) if m.target_system == ap.system_id => {
             ap.set_mode_message(m.custom_mode, t_s, truth.pos_m, yaw);
         }

@@ -6,7 +6,7 @@
 use escapefield_onboard::perception::LidarScan;
 use escapefield_world::World;
 use glam::{DQuat, DVec3};
-use mavlink::ardupilotmega::{
+use mavlink::dialects::ardupilotmega::{
     MavDistanceSensor, MavFrame, MavMessage, MavSensorOrientation, DISTANCE_SENSOR_DATA,
     OBSTACLE_DISTANCE_3D_DATA, OBSTACLE_DISTANCE_DATA,
 };

@@ -3,7 +3,7 @@
 
 use escapefield_vehicle::RigidBodyState;
 use glam::DVec3;
-use mavlink::ardupilotmega::{
+use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavLandedState, MavMessage, MavModeFlag, MavProtocolCapability, MavSeverity,
     MavState, MavSysStatusSensor, MavSysStatusSensorExtended, MavType, MavVtolState, ATTITUDE_DATA,
     AUTOPILOT_VERSION_DATA, EXTENDED_SYS_STATE_DATA, FOLLOW_TARGET_DATA, GLOBAL_POSITION_INT_DATA,

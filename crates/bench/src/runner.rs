@@ -1,0 +1,535 @@
+//! `escapefield bench`: generates the scenes, runs every planner on every
+//! scene at every speed in parallel (rayon, all cores by default) with a
+//! progress bar and an estimate of the time left (indicatif, weighted by the
+//! simulated time of the runs), and writes the summary, the figures and the
+//! replayable scenario files of the failed runs.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use escapefield_onboard::planner::PlannerKind;
+use escapefield_scenario::{to_toml_string, Scenario};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::charts::{self, ChartError};
+use crate::evaluate::{evaluate, Outcome, RunRecord, SceneFacts};
+use crate::examples;
+use crate::exclusion::optimum_lag;
+use crate::generate::{fmt_speed, generate, BenchScene, Family, GenError};
+use crate::summary::{markdown, summarize, RunInfo, SummaryRow};
+
+/// The arguments of `escapefield bench`.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct BenchArgs {
+    /// Scenario family: forest, walls, pairs, intruders, routes, mixed, or all.
+    #[arg(long, default_value = "all")]
+    pub family: String,
+    /// Seeds per family (seeds FIRST_SEED .. FIRST_SEED + N - 1).
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Planners, comma-separated (default: every planner but `follow`).
+    #[arg(long, value_delimiter = ',')]
+    pub planners: Option<Vec<String>>,
+    /// GME speeds (for `routes`, the top of the speed profile), m/s, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![5.0, 10.0, 15.0, 20.0])]
+    pub speeds: Vec<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl Default for BenchArgs {
+    fn default() -> Self {
+        BenchArgs {
+            family: "all".to_string(),
+            seeds: 20,
+            first_seed: 0,
+            planners: None,
+            speeds: vec![5.0, 10.0, 15.0, 20.0],
+            out: PathBuf::from("out/bench"),
+            jobs: None,
+            quiet: false,
+        }
+    }
+}
+
+impl BenchArgs {
+    /// The families asked for.
+    pub fn families(&self) -> Result<Vec<Family>, BenchError> {
+        if self.family == "all" {
+            return Ok(Family::ALL.to_vec());
+        }
+        self.family
+            .split(',')
+            .map(|n| Family::from_name(n.trim()).ok_or_else(|| BenchError::UnknownFamily(n.to_string())))
+            .collect()
+    }
+
+    /// The planners asked for.
+    pub fn planner_kinds(&self) -> Result<Vec<PlannerKind>, BenchError> {
+        match &self.planners {
+            None => Ok(PlannerKind::ALL
+                .iter()
+                .copied()
+                .filter(|k| *k != PlannerKind::Follow)
+                .collect()),
+            Some(names) => names
+                .iter()
+                .map(|n| PlannerKind::from_name(n.trim()).ok_or_else(|| BenchError::UnknownPlanner(n.to_string())))
+                .collect(),
+        }
+    }
+
+    /// The command line that reproduces these arguments.
+    pub fn command(&self, planners: &[PlannerKind]) -> String {
+        let names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
+        let speeds: Vec<String> = self.speeds.iter().map(|v| fmt_speed(*v)).collect();
+        let mut c = format!("escapefield bench --family {} --seeds {}", self.family, self.seeds);
+        if self.first_seed != 0 {
+            c += &format!(" --first-seed {}", self.first_seed);
+        }
+        c += &format!(
+            " --planners {} --speeds {} --out {}",
+            names.join(","),
+            speeds.join(","),
+            self.out.display()
+        );
+        c
+    }
+}
+
+/// Why the benchmark could not run or write its results.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// `--family` names no family.
+    #[error("unknown family `{0}` (forest, walls, pairs, intruders, routes, mixed, all)")]
+    UnknownFamily(String),
+    /// `--planners` names no planner.
+    #[error("unknown planner `{0}` (see `escapefield planners`)")]
+    UnknownPlanner(String),
+    /// Bad numbers in the arguments.
+    #[error("{0}")]
+    BadArgs(String),
+    /// A scene could not be generated.
+    #[error(transparent)]
+    Generate(#[from] GenError),
+    /// A run could not start.
+    #[error(transparent)]
+    Sim(#[from] escapefield_sim::SimError),
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What went wrong.
+        source: std::io::Error,
+    },
+    /// JSON could not be written.
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    /// A summary figure could not be drawn.
+    #[error(transparent)]
+    Chart(#[from] ChartError),
+    /// An example figure could not be drawn.
+    #[error(transparent)]
+    Figure(#[from] escapefield_eval::EvalError),
+    /// The thread pool could not be built.
+    #[error("thread pool: {0}")]
+    Threads(String),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BenchError + '_ {
+    move |source| BenchError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// What a benchmark produced.
+#[derive(Debug, Clone)]
+pub struct BenchReport {
+    /// The summary rows.
+    pub rows: Vec<SummaryRow>,
+    /// Every run.
+    pub records: Vec<RunRecord>,
+    /// Wall time of the whole benchmark, s.
+    pub wall_s: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// Where it was written.
+    pub out: PathBuf,
+}
+
+impl BenchReport {
+    /// A short text for the terminal: success rates per family, planner and speed.
+    pub fn text(&self) -> String {
+        let mut s = format!(
+            "{} runs in {:.0} s on {} threads; written to {}\n",
+            self.records.len(),
+            self.wall_s,
+            self.threads,
+            self.out.display()
+        );
+        let mut last = String::new();
+        for r in &self.rows {
+            let head = format!("{} {}", r.family, r.planner);
+            if head != last {
+                s += &format!("\n  {:<10} {:<11}", r.family, r.planner);
+                last = head;
+            }
+            let rate = r
+                .success_rate
+                .map_or("-".to_string(), |x| format!("{:.1}%", 100.0 * x));
+            s += &format!("  {}m/s {:>6}", fmt_speed(r.speed_mps), rate);
+        }
+        s.push('\n');
+        s
+    }
+}
+
+/// One failed run as `failures.json` lists it.
+#[derive(Debug, Clone, Serialize)]
+struct FailureEntry {
+    planner: String,
+    family: String,
+    seed: u64,
+    speed_mps: f64,
+    outcome: Outcome,
+    excluded: bool,
+    scenario_file: String,
+    replay: String,
+}
+
+/// A scene at one speed, ready to run.
+struct Case {
+    scene: usize,
+    speed_mps: f64,
+    scenario: Scenario,
+    excluded: bool,
+}
+
+fn progress(len: u64, quiet: bool, prefix: &str) -> ProgressBar {
+    let pb = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr())
+    };
+    if let Ok(style) = ProgressStyle::with_template(
+        "{prefix:>10} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta_precise} {msg}",
+    ) {
+        pb.set_style(style);
+    }
+    pb.set_prefix(prefix.to_string());
+    pb
+}
+
+/// The machine, as `summary.md` names it: CPU model and logical cores.
+pub fn machine_description() -> String {
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{model}, {cores} logical cores, {}", std::env::consts::OS)
+}
+
+/// Runs the benchmark of `args` and writes `summary.json`, `summary.md`,
+/// `runs.csv`, `failures.json`, `failures/*.toml`, the figures
+/// `success_vs_speed`, `clearance` and `examples/<family>` into `args.out`.
+pub fn run_bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
+    let families = args.families()?;
+    let planners = args.planner_kinds()?;
+    if args.seeds == 0 || args.speeds.is_empty() || planners.is_empty() {
+        return Err(BenchError::BadArgs(
+            "need at least one seed, one speed and one planner".to_string(),
+        ));
+    }
+    if let Some(v) = args.speeds.iter().find(|v| !v.is_finite() || **v <= 0.0 || **v > 25.0) {
+        return Err(BenchError::BadArgs(format!(
+            "speed {v} m/s: speeds must lie in (0, 25] m/s"
+        )));
+    }
+    let threads = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| BenchError::Threads(e.to_string()))?;
+    std::fs::create_dir_all(&args.out).map_err(io(&args.out))?;
+    let started = Instant::now();
+    pool.install(|| run_in_pool(args, &families, &planners, threads, started))
+}
+
+fn run_in_pool(
+    args: &BenchArgs,
+    families: &[Family],
+    planners: &[PlannerKind],
+    threads: usize,
+    started: Instant,
+) -> Result<BenchReport, BenchError> {
+    // 1. scenes
+    let keys: Vec<(Family, u64)> = families
+        .iter()
+        .flat_map(|&f| (args.first_seed..args.first_seed + args.seeds).map(move |s| (f, s)))
+        .collect();
+    let pb = progress(keys.len() as u64, args.quiet, "scenes");
+    let scenes: Vec<BenchScene> = keys
+        .par_iter()
+        .map(|&(f, s)| {
+            let r = generate(f, s);
+            pb.inc(1);
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    pb.finish_and_clear();
+
+    // 2. cases (scene x speed) and the scenes out of reach
+    let pairs: Vec<(usize, f64)> = (0..scenes.len())
+        .flat_map(|i| args.speeds.iter().map(move |&v| (i, v)))
+        .collect();
+    let cases: Vec<Case> = pairs
+        .par_iter()
+        .map(|&(i, v)| {
+            let scenario = scenes[i].scenario(v);
+            let lag = optimum_lag(&scenario, &scenes[i].optimum.points_m);
+            Case {
+                scene: i,
+                speed_mps: v,
+                scenario,
+                excluded: lag.excluded,
+            }
+        })
+        .collect();
+
+    // 3. runs, longest first (for the load balance)
+    let mut jobs: Vec<(usize, PlannerKind)> = (0..cases.len())
+        .flat_map(|c| planners.iter().map(move |&p| (c, p)))
+        .collect();
+    jobs.sort_by(|a, b| {
+        cases[b.0]
+            .scenario
+            .duration_s
+            .total_cmp(&cases[a.0].scenario.duration_s)
+    });
+    let total_sim: f64 = jobs.iter().map(|j| cases[j.0].scenario.duration_s).sum();
+    let pb = progress(total_sim.ceil() as u64, args.quiet, "runs");
+    let done = AtomicUsize::new(0);
+    let n_jobs = jobs.len();
+    let mut records: Vec<RunRecord> = jobs
+        .par_iter()
+        .map(|&(c, kind)| {
+            let case = &cases[c];
+            let scene = &scenes[case.scene];
+            let t0 = Instant::now();
+            let log = escapefield_sim::run(&case.scenario, kind)?;
+            let wall_s = t0.elapsed().as_secs_f64();
+            let facts = SceneFacts {
+                family: scene.family.name(),
+                seed: scene.seed,
+                speed_mps: case.speed_mps,
+                optimum_m: &scene.optimum.points_m,
+                optimum_length_m: scene.optimum.length_m,
+                encounters: scene.course.encounters,
+                excluded: case.excluded,
+            };
+            let rec = evaluate(&log, &facts, wall_s);
+            pb.inc(case.scenario.duration_s.round() as u64);
+            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+            pb.set_message(format!("{k}/{n_jobs} runs"));
+            Ok(rec)
+        })
+        .collect::<Result<_, BenchError>>()?;
+    pb.finish_and_clear();
+
+    // 4. failed runs: their scenario files
+    let fail_dir = args.out.join("failures");
+    let mut failures = Vec::new();
+    let mut written = std::collections::BTreeSet::new();
+    for (rec, &(c, _)) in records.iter_mut().zip(&jobs) {
+        if rec.outcome == Outcome::Success {
+            continue;
+        }
+        let sc = &cases[c].scenario;
+        let rel = format!("failures/{}.toml", sc.name);
+        if written.insert(rel.clone()) {
+            std::fs::create_dir_all(&fail_dir).map_err(io(&fail_dir))?;
+            let path = args.out.join(&rel);
+            std::fs::write(&path, to_toml_string(sc)).map_err(io(&path))?;
+        }
+        failures.push(FailureEntry {
+            planner: rec.planner.clone(),
+            family: rec.family.clone(),
+            seed: rec.seed,
+            speed_mps: rec.speed_mps,
+            outcome: rec.outcome,
+            excluded: rec.excluded,
+            replay: format!(
+                "escapefield run {} --planner {}",
+                args.out.join(&rel).display(),
+                rec.planner
+            ),
+            scenario_file: rel.clone(),
+        });
+        rec.scenario_file = Some(rel);
+    }
+    // Stable order: family, planner, speed, seed.
+    let fam_names: Vec<&str> = families.iter().map(|f| f.name()).collect();
+    let planner_names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
+    let order = |r: &RunRecord| {
+        (
+            fam_names.iter().position(|f| *f == r.family),
+            planner_names.iter().position(|p| *p == r.planner),
+            (r.speed_mps * 1e6).round() as i64,
+            r.seed,
+        )
+    };
+    records.sort_by_key(order);
+    failures.sort_by_key(|f| {
+        (
+            planner_names.iter().position(|p| *p == f.planner),
+            fam_names.iter().position(|n| *n == f.family),
+            (f.speed_mps * 1e6).round() as i64,
+            f.seed,
+        )
+    });
+
+    // 5. summary files
+    let rows = summarize(&records, &fam_names, &planner_names);
+    write_json(&args.out.join("summary.json"), &rows)?;
+    write_json(&args.out.join("failures.json"), &failures)?;
+    write_runs_csv(&args.out.join("runs.csv"), &records)?;
+    let d0 = escapefield_scenario::DroneCfg::default().clearance_m;
+    charts::write_success_vs_speed(&args.out, &rows, &fam_names, &planner_names)?;
+    charts::write_clearance(&args.out, &records, &fam_names, &planner_names, d0)?;
+    write_examples(args, &scenes, families, planners)?;
+    let mut excluded_scenes: Vec<(String, u64, f64)> = cases
+        .iter()
+        .filter(|c| c.excluded)
+        .map(|c| {
+            let s = &scenes[c.scene];
+            (s.family.name().to_string(), s.seed, c.speed_mps)
+        })
+        .collect();
+    excluded_scenes.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.cmp(&b.1)).then(a.2.total_cmp(&b.2)));
+    let wall_s = started.elapsed().as_secs_f64();
+    let info = RunInfo {
+        command: args.command(planners),
+        seeds: args.seeds,
+        runs: records.len(),
+        wall_s,
+        threads,
+        machine: machine_description(),
+        excluded_scenes,
+        failures: failures
+            .iter()
+            .map(|f| {
+                (
+                    f.planner.clone(),
+                    f.family.clone(),
+                    f.seed,
+                    f.speed_mps,
+                    f.outcome.as_str().to_string(),
+                    f.scenario_file.clone(),
+                )
+            })
+            .collect(),
+    };
+    let md_path = args.out.join("summary.md");
+    std::fs::write(&md_path, markdown(&rows, &info)).map_err(io(&md_path))?;
+    Ok(BenchReport {
+        rows,
+        records,
+        wall_s,
+        threads,
+        out: args.out.clone(),
+    })
+}
+
+fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), BenchError> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").map_err(io(path))
+}
+
+/// `runs.csv`: one line per run.
+fn write_runs_csv(path: &Path, records: &[RunRecord]) -> Result<(), BenchError> {
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
+    let mut s = String::from(
+        "planner,family,seed,speed_mps,outcome,excluded,min_clearance_m,collision_s,collision_with,path_length_m,path_excess_m,path_excess_per_encounter_m,encounters,jerk_rms_mps3,oscillations,planner_step_us_p99,sim_s,wall_s,scenario_file\n",
+    );
+    for r in records {
+        s += &format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.1},{:.2},{:.4},{}\n",
+            r.planner,
+            r.family,
+            r.seed,
+            r.speed_mps,
+            r.outcome.as_str(),
+            r.excluded,
+            opt(r.min_clearance_m),
+            opt(r.collision_s),
+            r.collision_with.as_deref().unwrap_or(""),
+            opt(r.path_length_m),
+            opt(r.path_excess_m),
+            opt(r.path_excess_per_encounter_m),
+            r.encounters,
+            r.jerk_rms_mps3,
+            r.oscillations,
+            r.planner_step_us_p99,
+            r.sim_s,
+            r.wall_s,
+            r.scenario_file.as_deref().unwrap_or(""),
+        );
+    }
+    std::fs::write(path, s).map_err(io(path))
+}
+
+/// `examples/<family>.svg|png`: the first seed of each family at 10 m/s (or
+/// the first speed asked), with the path of `escape` (or the first planner).
+fn write_examples(
+    args: &BenchArgs,
+    scenes: &[BenchScene],
+    families: &[Family],
+    planners: &[PlannerKind],
+) -> Result<(), BenchError> {
+    let speed = if args.speeds.contains(&10.0) {
+        10.0
+    } else {
+        args.speeds[0]
+    };
+    let kind = if planners.contains(&PlannerKind::Escape) {
+        PlannerKind::Escape
+    } else {
+        planners[0]
+    };
+    let dir = args.out.join("examples");
+    for f in families {
+        let Some(scene) = scenes.iter().find(|s| s.family == *f) else {
+            continue;
+        };
+        let log = escapefield_sim::run(&scene.scenario(speed), kind)?;
+        let pts = log.rows.iter().map(|r| r.pos_m).collect();
+        let label = format!("{} at {} m/s", kind.name(), fmt_speed(speed));
+        let fig = examples::scene_figure(scene, speed, Some((&label, pts)));
+        examples::write_top(&fig, &dir, f.name())?;
+    }
+    Ok(())
+}
