@@ -35,6 +35,13 @@ enum Command {
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
     },
+    /// Benchmark the planners over seeded scenario families; writes summary.json and summary.md.
+    Bench(escapefield_bench::BenchArgs),
+    /// Fly the on-board planner against a PX4 or ArduPilot autopilot over MAVLink
+    /// (the companion-computer program).
+    Fly(escapefield_mavlink::FlyArgs),
+    /// Run a scenario with the simulator acting as a PX4-like autopilot on MAVLink.
+    Sim(escapefield_mavlink::SimArgs),
     /// List the planners.
     Planners,
 }
@@ -58,6 +65,13 @@ fn run() -> Result<()> {
             out,
         } => run_scenario(&scenario, &planner, out.as_deref()),
         Command::Paper { out } => paper(&out),
+        Command::Bench(args) => {
+            let report = escapefield_bench::run_bench(&args)?;
+            println!("{}", report.text());
+            Ok(())
+        }
+        Command::Fly(args) => escapefield_mavlink::run_fly(&args),
+        Command::Sim(args) => escapefield_mavlink::run_sim(&args),
         Command::Planners => {
             for kind in PlannerKind::ALL {
                 println!("{:<8} {}", kind.name(), kind.description());
@@ -88,11 +102,9 @@ fn run_scenario(path: &Path, planner: &str, out: Option<&Path>) -> Result<()> {
     let kind = planner_kind(planner)?;
     let scenario = escapefield_scenario::load(path)?;
     let log = escapefield_sim::run(&scenario, kind)?;
-    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
-        Path::new("out")
-            .join(&scenario.name)
-            .join(kind.name())
-    });
+    let dir = out
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| Path::new("out").join(&scenario.name).join(kind.name()));
     let metrics = escapefield_eval::write_run_outputs(&log, &dir)
         .with_context(|| format!("writing the outputs to {}", dir.display()))?;
     println!("{}", escapefield_eval::summary_text(&log, &metrics));

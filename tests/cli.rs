@@ -27,7 +27,8 @@ fn run_file(dir: &Path, text: &str) -> (Output, PathBuf) {
     (o, out)
 }
 
-const GOOD_HEAD: &str = "name = \"t\"\nduration_s = 5.0\n[gme]\npath = [[5.0, 0.0], [100.0, 0.0]]\n";
+const GOOD_HEAD: &str =
+    "name = \"t\"\nduration_s = 5.0\n[gme]\npath = [[5.0, 0.0], [100.0, 0.0]]\n";
 
 /// Each kind of bad file: (what, file text, line expected in the message, key expected in it).
 fn bad_files() -> Vec<(&'static str, String, usize, &'static str)> {
@@ -111,12 +112,24 @@ fn run_writes_metrics_trajectory_and_figures() {
     .expect("write");
     let out = dir.join("out");
     let o = bin()
-        .args(["run", file.to_str().expect("utf-8"), "--planner", "follow", "--out"])
+        .args([
+            "run",
+            file.to_str().expect("utf-8"),
+            "--planner",
+            "follow",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .expect("run");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for f in ["metrics.json", "trajectory.csv", "top.svg", "side.svg", "3d.svg"] {
+    for f in [
+        "metrics.json",
+        "trajectory.csv",
+        "top.svg",
+        "side.svg",
+        "3d.svg",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let m: serde_json::Value =
@@ -142,7 +155,12 @@ fn planners_lists_every_planner() {
 #[test]
 fn an_unknown_planner_is_refused() {
     let o = bin()
-        .args(["run", "scenarios/paper/exp1-shapes.toml", "--planner", "nope"])
+        .args([
+            "run",
+            "scenarios/paper/exp1-shapes.toml",
+            "--planner",
+            "nope",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("run");
@@ -173,5 +191,8 @@ fn the_same_scenario_and_seed_run_twice_give_identical_trajectory_csv() {
         csvs.push(std::fs::read(out.join("trajectory.csv")).expect("csv"));
     }
     assert!(csvs[0].len() > 1000);
-    assert!(csvs[0] == csvs[1], "trajectory.csv differs between two runs");
+    assert!(
+        csvs[0] == csvs[1],
+        "trajectory.csv differs between two runs"
+    );
 }

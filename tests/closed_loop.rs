@@ -27,14 +27,22 @@ fn check_exp1(sensor: SensorKind) {
     s.sensor.kind = sensor;
     let m = fly(&s, PlannerKind::Escape);
     let d0 = s.drone.clearance_m;
-    assert!(!m.collided, "{sensor:?}: collided at {:?}", m.first_collision_s);
+    assert!(
+        !m.collided,
+        "{sensor:?}: collided at {:?}",
+        m.first_collision_s
+    );
     let clearance_m = m.min_clearance_m.unwrap_or(f64::INFINITY);
     assert!(
         clearance_m >= 0.8 * d0,
         "{sensor:?}: min clearance {clearance_m:.2} m < 0.8 d0"
     );
     assert_eq!(m.obstacles[1].side.as_str(), "right", "{sensor:?}: box");
-    assert_eq!(m.obstacles[2].side.as_str(), "over", "{sensor:?}: lying cylinder");
+    assert_eq!(
+        m.obstacles[2].side.as_str(),
+        "over",
+        "{sensor:?}: lying cylinder"
+    );
 }
 
 #[test]
@@ -78,5 +86,8 @@ fn a_wall_too_wide_to_side_step_in_range_at_20_mps_is_passed_because_the_drone_s
         "never braked"
     );
     // And it got past: some row is beyond the wall.
-    assert!(log.rows.iter().any(|r| r.pos_m.x > 302.0), "never passed the wall");
+    assert!(
+        log.rows.iter().any(|r| r.pos_m.x > 302.0),
+        "never passed the wall"
+    );
 }

@@ -58,7 +58,13 @@ fn color(k: usize) -> RGBColor {
 type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 fn grid_dims(n: usize) -> (usize, usize) {
-    let cols = if n <= 1 { 1 } else if n <= 4 { 2 } else { 3 };
+    let cols = if n <= 1 {
+        1
+    } else if n <= 4 {
+        2
+    } else {
+        3
+    };
     (n.div_ceil(cols).max(1), cols)
 }
 
@@ -106,7 +112,9 @@ where
             chart
                 .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))?
                 .label(*p)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
             chart.draw_series(pts.iter().map(|&(x, y)| Circle::new((x, y), 4, c.filled())))?;
         }
         chart

@@ -14,7 +14,11 @@ use crate::generate::BenchScene;
 
 /// The figure of `scene`: obstacles (intruders where they meet the drone),
 /// the GME's road, the optimum, and `flown` (label, path) if given.
-pub fn scene_figure(scene: &BenchScene, speed_mps: f64, flown: Option<(&str, Vec<DVec3>)>) -> PathFigure {
+pub fn scene_figure(
+    scene: &BenchScene,
+    speed_mps: f64,
+    flown: Option<(&str, Vec<DVec3>)>,
+) -> PathFigure {
     let c = &scene.course;
     let mut fig = PathFigure::new(format!(
         "{}, seed {}: {} obstacle encounters, optimum {:.1} m",
@@ -42,9 +46,13 @@ pub fn scene_figure(scene: &BenchScene, speed_mps: f64, flown: Option<(&str, Vec
         .collect();
     fig = fig.path(PathSeries::new("GME road", road, Rgb::GREY).style(LineStyle::Dashed));
     fig = fig.path(
-        PathSeries::new("shortest path keeping d0", scene.optimum.points_m.clone(), Rgb::GREEN)
-            .style(LineStyle::Dotted)
-            .width(3),
+        PathSeries::new(
+            "shortest path keeping d0",
+            scene.optimum.points_m.clone(),
+            Rgb::GREEN,
+        )
+        .style(LineStyle::Dotted)
+        .width(3),
     );
     if let Some((label, pts)) = flown {
         fig = fig.path(PathSeries::new(label, pts, Rgb::BLUE));

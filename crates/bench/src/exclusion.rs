@@ -27,7 +27,7 @@ pub const LOST_AFTER_CLIMB_S: f64 = 20.0;
 /// Time step of the model, s.
 const DT_S: f64 = 0.05;
 /// Spacing of the follow-track samples the progress is measured on, s.
-const TRACK_DT_S: f64 = 0.25;
+const TRACK_DT_S: f64 = 0.1;
 /// Spacing of the points along the optimum, m.
 const PATH_STEP_M: f64 = 0.5;
 
@@ -77,14 +77,17 @@ pub fn optimum_lag(scenario: &Scenario, path_m: &[DVec3]) -> LagCheck {
     let progress_s: Vec<f64> = pts
         .iter()
         .map(|p| {
-            let (k, _) = track.iter().enumerate().fold((0, f64::INFINITY), |best, (k, q)| {
-                let dd = q.distance_squared(*p);
-                if dd < best.1 {
-                    (k, dd)
-                } else {
-                    best
-                }
-            });
+            let (k, _) = track
+                .iter()
+                .enumerate()
+                .fold((0, f64::INFINITY), |best, (k, q)| {
+                    let dd = q.distance_squared(*p);
+                    if dd < best.1 {
+                        (k, dd)
+                    } else {
+                        best
+                    }
+                });
             k as f64 * TRACK_DT_S
         })
         .collect();

@@ -73,7 +73,9 @@ impl BenchArgs {
         }
         self.family
             .split(',')
-            .map(|n| Family::from_name(n.trim()).ok_or_else(|| BenchError::UnknownFamily(n.to_string())))
+            .map(|n| {
+                Family::from_name(n.trim()).ok_or_else(|| BenchError::UnknownFamily(n.to_string()))
+            })
             .collect()
     }
 
@@ -87,7 +89,10 @@ impl BenchArgs {
                 .collect()),
             Some(names) => names
                 .iter()
-                .map(|n| PlannerKind::from_name(n.trim()).ok_or_else(|| BenchError::UnknownPlanner(n.to_string())))
+                .map(|n| {
+                    PlannerKind::from_name(n.trim())
+                        .ok_or_else(|| BenchError::UnknownPlanner(n.to_string()))
+                })
                 .collect(),
         }
     }
@@ -96,7 +101,10 @@ impl BenchArgs {
     pub fn command(&self, planners: &[PlannerKind]) -> String {
         let names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
         let speeds: Vec<String> = self.speeds.iter().map(|v| fmt_speed(*v)).collect();
-        let mut c = format!("escapefield bench --family {} --seeds {}", self.family, self.seeds);
+        let mut c = format!(
+            "escapefield bench --family {} --seeds {}",
+            self.family, self.seeds
+        );
         if self.first_seed != 0 {
             c += &format!(" --first-seed {}", self.first_seed);
         }
@@ -261,7 +269,11 @@ pub fn run_bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
             "need at least one seed, one speed and one planner".to_string(),
         ));
     }
-    if let Some(v) = args.speeds.iter().find(|v| !v.is_finite() || **v <= 0.0 || **v > 25.0) {
+    if let Some(v) = args
+        .speeds
+        .iter()
+        .find(|v| !v.is_finite() || **v <= 0.0 || **v > 25.0)
+    {
         return Err(BenchError::BadArgs(format!(
             "speed {v} m/s: speeds must lie in (0, 25] m/s"
         )));

@@ -86,7 +86,10 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
         .filter(|r| r.outcome == Outcome::Success)
         .collect();
     let clearances: Vec<f64> = counted.iter().filter_map(|r| r.min_clearance_m).collect();
-    let excess: Vec<f64> = ok.iter().filter_map(|r| r.path_excess_per_encounter_m).collect();
+    let excess: Vec<f64> = ok
+        .iter()
+        .filter_map(|r| r.path_excess_per_encounter_m)
+        .collect();
     let excess_total: Vec<f64> = ok.iter().filter_map(|r| r.path_excess_m).collect();
     let jerk: Vec<f64> = ok.iter().map(|r| r.jerk_rms_mps3).collect();
     let osc: Vec<f64> = ok.iter().map(|r| f64::from(r.oscillations)).collect();
@@ -216,7 +219,11 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
     let head: Vec<String> = speeds.iter().map(|v| format!("{v} m/s")).collect();
     for fam in &families {
         let _ = writeln!(s, "### {fam}\n");
-        let _ = writeln!(s, "| planner | {} | path excess per encounter, m (median) |", head.join(" | "));
+        let _ = writeln!(
+            s,
+            "| planner | {} | path excess per encounter, m (median) |",
+            head.join(" | ")
+        );
         let _ = writeln!(s, "|---|{}---|", "---|".repeat(speeds.len()));
         let mut planners: Vec<&str> = Vec::new();
         for r in rows.iter().filter(|r| r.family == *fam) {
@@ -231,7 +238,12 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
                     rows.iter()
                         .find(|r| r.family == *fam && r.planner == p && r.speed_mps == *v)
                         .map_or("-".to_string(), |r| {
-                            format!("{} ({}/{})", pct(r.success_rate), r.successes, r.counted_runs)
+                            format!(
+                                "{} ({}/{})",
+                                pct(r.success_rate),
+                                r.successes,
+                                r.counted_runs
+                            )
                         })
                 })
                 .collect();
@@ -300,15 +312,23 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
         }
         for p in planners {
             let mine: Vec<_> = info.failures.iter().filter(|f| f.0 == p).collect();
-            let _ = writeln!(s, "### {p}: {} failed runs
-", mine.len());
+            let _ = writeln!(
+                s,
+                "### {p}: {} failed runs
+",
+                mine.len()
+            );
             let _ = writeln!(s, "| family | seed | speed m/s | outcome | file |");
             let _ = writeln!(s, "|---|---|---|---|---|");
             for (_, f, seed, v, o, file) in mine.iter().take(MAX_LISTED) {
                 let _ = writeln!(s, "| {f} | {seed} | {v} | {o} | `{file}` |");
             }
             if mine.len() > MAX_LISTED {
-                let _ = writeln!(s, "\n... and {} more (all in `failures.json`).", mine.len() - MAX_LISTED);
+                let _ = writeln!(
+                    s,
+                    "\n... and {} more (all in `failures.json`).",
+                    mine.len() - MAX_LISTED
+                );
             }
             let _ = writeln!(s);
         }

@@ -10,7 +10,11 @@ const D0: f64 = 1.0;
 
 fn boxed(center: DVec3, size: DVec3) -> ObstacleCfg {
     ObstacleCfg {
-        shape: ShapeCfg::Box { center, size_m: size, yaw_deg: 0.0 },
+        shape: ShapeCfg::Box {
+            center,
+            size_m: size,
+            yaw_deg: 0.0,
+        },
         motion: MotionCfg::Still,
         line: 0,
     }
@@ -18,7 +22,12 @@ fn boxed(center: DVec3, size: DVec3) -> ObstacleCfg {
 
 fn upright(center: DVec3, radius_m: f64, length_m: f64) -> ObstacleCfg {
     ObstacleCfg {
-        shape: ShapeCfg::Cylinder { center, radius_m, length_m, axis: DVec3::Z },
+        shape: ShapeCfg::Cylinder {
+            center,
+            radius_m,
+            length_m,
+            axis: DVec3::Z,
+        },
         motion: MotionCfg::Still,
         line: 0,
     }
@@ -53,7 +62,11 @@ fn empty_world_gives_the_straight_line() {
     let q = PathQuery::new(&world, a, b, R, D0, (10.0, 120.0));
     let p = shortest_path(&q).unwrap();
     let straight = a.distance(b);
-    assert!((p.length_m - straight).abs() < 1e-9, "{} vs {straight}", p.length_m);
+    assert!(
+        (p.length_m - straight).abs() < 1e-9,
+        "{} vs {straight}",
+        p.length_m
+    );
     assert_eq!(p.points_m.len(), 2);
 }
 
@@ -77,14 +90,20 @@ fn one_wall_too_tall_to_climb_is_passed_by_the_analytic_side_detour() {
         + 2.0
         + onto_circle(DVec2::new(200.0, 0.0), DVec2::new(101.0, -6.0), rho, down);
     // analytic: 2 * (sqrt(99^2 + 6^2 - 1.3^2) + 1.3 * (angle - acos)) + 2 = 200.689 m
-    eprintln!("found {:.4} m, analytic {:.4} m, {} expansions", p.length_m, expected, p.expansions);
+    eprintln!(
+        "found {:.4} m, analytic {:.4} m, {} expansions",
+        p.length_m, expected, p.expansions
+    );
     assert!(
         (p.length_m - expected).abs() < 0.02,
         "found {:.4} m, analytic {:.4} m",
         p.length_m,
         expected
     );
-    assert!(p.points_m.iter().all(|v| (v.z - 10.0).abs() < 0.05), "stays level");
+    assert!(
+        p.points_m.iter().all(|v| (v.z - 10.0).abs() < 0.05),
+        "stays level"
+    );
     assert!(q.path_free(&p.points_m));
 }
 
@@ -105,7 +124,10 @@ fn one_wide_low_wall_is_passed_by_the_analytic_climb_over() {
     let expected = onto_circle(DVec2::new(0.0, 10.0), DVec2::new(98.0, 14.0), rho, up)
         + 4.0
         + onto_circle(DVec2::new(200.0, 10.0), DVec2::new(102.0, 14.0), rho, up);
-    eprintln!("found {:.4} m, analytic {:.4} m, {} expansions", p.length_m, expected, p.expansions);
+    eprintln!(
+        "found {:.4} m, analytic {:.4} m, {} expansions",
+        p.length_m, expected, p.expansions
+    );
     assert!(
         (p.length_m - expected).abs() < 0.02,
         "found {:.4} m, analytic {:.4} m",
@@ -130,7 +152,10 @@ fn one_tall_pole_is_passed_by_tangent_arc_tangent() {
         DVec2::new(80.0, 2.0),
         5.0 + R + D0,
     );
-    eprintln!("found {:.4} m, analytic {:.4} m, {} expansions", p.length_m, expected, p.expansions);
+    eprintln!(
+        "found {:.4} m, analytic {:.4} m, {} expansions",
+        p.length_m, expected, p.expansions
+    );
     assert!(
         (p.length_m - expected).abs() < 0.02,
         "found {:.4} m, analytic {:.4} m",
@@ -158,7 +183,14 @@ fn a_gap_narrower_than_a_cell_is_found() {
         upright(DVec3::new(100.0, 4.2, 150.0), 3.0, 300.0),
         upright(DVec3::new(100.0, -4.2, 150.0), 3.0, 300.0),
     ]);
-    let q = PathQuery::new(&world, DVec3::new(0.0, 0.0, 10.0), DVec3::new(200.0, 0.0, 10.0), R, D0, (10.0, 60.0));
+    let q = PathQuery::new(
+        &world,
+        DVec3::new(0.0, 0.0, 10.0),
+        DVec3::new(200.0, 0.0, 10.0),
+        R,
+        D0,
+        (10.0, 60.0),
+    );
     let p = shortest_path(&q).unwrap();
     assert!(p.length_m > 200.5, "{}", p.length_m);
     assert!(q.path_free(&p.points_m));
@@ -168,8 +200,21 @@ fn a_gap_narrower_than_a_cell_is_found() {
 fn no_path_when_the_corridor_is_walled_off() {
     use escapefield_bench::shortest::Corridor;
     // A wall 100 m wide and 200 m tall across a corridor 30 m either side of the road.
-    let world = World::from_obstacles(&[boxed(DVec3::new(100.0, 0.0, 100.0), DVec3::new(2.0, 100.0, 200.0))]);
-    let mut q = PathQuery::new(&world, DVec3::new(0.0, 0.0, 10.0), DVec3::new(200.0, 0.0, 10.0), R, D0, (10.0, 120.0));
-    q.corridor = Some(Corridor { points_m: vec![DVec2::new(0.0, 0.0), DVec2::new(200.0, 0.0)], half_width_m: 30.0 });
+    let world = World::from_obstacles(&[boxed(
+        DVec3::new(100.0, 0.0, 100.0),
+        DVec3::new(2.0, 100.0, 200.0),
+    )]);
+    let mut q = PathQuery::new(
+        &world,
+        DVec3::new(0.0, 0.0, 10.0),
+        DVec3::new(200.0, 0.0, 10.0),
+        R,
+        D0,
+        (10.0, 120.0),
+    );
+    q.corridor = Some(Corridor::band(
+        vec![DVec2::new(0.0, 0.0), DVec2::new(200.0, 0.0)],
+        30.0,
+    ));
     assert!(shortest_path(&q).is_none());
 }

@@ -108,7 +108,8 @@ impl Decoder {
             self.counters.skipped_bytes += self.buf.len() as u64;
             self.buf.clear();
         }
-        self.buf.extend_from_slice(&bytes[..bytes.len().min(MAX_BUFFER)]);
+        self.buf
+            .extend_from_slice(&bytes[..bytes.len().min(MAX_BUFFER)]);
         let mut frames = Vec::new();
         let mut start = 0usize;
         while start < self.buf.len() {

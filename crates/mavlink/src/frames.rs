@@ -12,7 +12,8 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 const ENU_FROM_NED: DMat3 = DMat3::from_cols_array(&[0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0]);
 
 /// The rotation taking FRD vectors to FLU vectors (and back: it is its own inverse).
-const FLU_FROM_FRD: DMat3 = DMat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]);
+const FLU_FROM_FRD: DMat3 =
+    DMat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0]);
 
 /// A NED vector (north, east, down) in ENU (east, north, up), any unit.
 ///

@@ -108,7 +108,8 @@ impl LocalOrigin {
         let arg = (self.sin_lat * sin_lat + self.cos_lat * cos_lat * cos_d_lon).clamp(-1.0, 1.0);
         let c = arg.acos();
         let k = if c.abs() > 0.0 { c / c.sin() } else { 1.0 };
-        let north = k * (self.cos_lat * sin_lat - self.sin_lat * cos_lat * cos_d_lon) * EARTH_RADIUS_M;
+        let north =
+            k * (self.cos_lat * sin_lat - self.sin_lat * cos_lat * cos_d_lon) * EARTH_RADIUS_M;
         let east = k * cos_lat * d_lon.sin() * EARTH_RADIUS_M;
         DVec3::new(east, north, p.alt_m - self.origin.alt_m)
     }
@@ -120,7 +121,9 @@ impl LocalOrigin {
         let c = (x * x + y * y).sqrt();
         let (lat, lon) = if c > 0.0 {
             let (sin_c, cos_c) = c.sin_cos();
-            let lat = (cos_c * self.sin_lat + x * sin_c * self.cos_lat / c).clamp(-1.0, 1.0).asin();
+            let lat = (cos_c * self.sin_lat + x * sin_c * self.cos_lat / c)
+                .clamp(-1.0, 1.0)
+                .asin();
             let lon = self.lon_rad
                 + (y * sin_c).atan2(c * self.cos_lat * cos_c - x * self.sin_lat * sin_c);
             (lat, lon)

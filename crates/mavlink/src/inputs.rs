@@ -54,8 +54,7 @@ impl PoseHistory {
     /// Adds a pose (poses older than 2 s before it are dropped; a pose from
     /// the past, as after an autopilot reboot, clears the history first).
     pub fn push(&mut self, pose: Pose) {
-        if !(pose.t_s.is_finite() && pose.pos_m.is_finite() && pose.world_from_body.is_finite())
-        {
+        if !(pose.t_s.is_finite() && pose.pos_m.is_finite() && pose.world_from_body.is_finite()) {
             return;
         }
         if self.poses.back().is_some_and(|p| p.t_s > pose.t_s) {
@@ -287,7 +286,10 @@ pub fn vertical_obstacle(
     Some(TrackedObstacle {
         id,
         t_s: r.t_s,
-        shape: ObstacleShape::Points(vec![SurfacePoint { pos_m: p, cut: true }]),
+        shape: ObstacleShape::Points(vec![SurfacePoint {
+            pos_m: p,
+            cut: true,
+        }]),
         vel_mps: DVec3::ZERO,
     })
 }
@@ -309,7 +311,11 @@ pub struct Grid3d {
 impl Grid3d {
     /// A grid of `azimuth_step_deg` over the full circle and rings from
     /// `elevation_deg[0]` to `elevation_deg[1]` every `elevation_step_deg`.
-    pub fn from_degrees(azimuth_step_deg: f64, elevation_deg: [f64; 2], elevation_step_deg: f64) -> Grid3d {
+    pub fn from_degrees(
+        azimuth_step_deg: f64,
+        elevation_deg: [f64; 2],
+        elevation_step_deg: f64,
+    ) -> Grid3d {
         let lo = elevation_deg[0].min(elevation_deg[1]);
         let hi = elevation_deg[0].max(elevation_deg[1]);
         let ring_count = if elevation_step_deg > 0.0 {
@@ -335,7 +341,10 @@ impl Grid3d {
     /// The (ring, azimuth) cell of a body-frame direction, if within the rings.
     pub fn cell(&self, dir_body: DVec3) -> Option<(usize, usize)> {
         let h = dir_body.truncate().length();
-        let az = dir_body.y.atan2(dir_body.x).rem_euclid(std::f64::consts::TAU);
+        let az = dir_body
+            .y
+            .atan2(dir_body.x)
+            .rem_euclid(std::f64::consts::TAU);
         let el = dir_body.z.atan2(h);
         let n_az = self.azimuth_count();
         let a = ((az / self.azimuth_step_rad).round() as usize) % n_az;
@@ -437,7 +446,11 @@ impl CloudAssembler {
     /// the vehicle) and MAV_FRAME_LOCAL_NED (absolute; put relative with
     /// `pose`, the pose at the point's time). A point outside its
     /// [min_distance, max_distance] counts as a marker of its set only.
-    pub fn push(&mut self, m: &OBSTACLE_DISTANCE_3D_DATA, pose: Option<&Pose>) -> Result<(), Reject> {
+    pub fn push(
+        &mut self,
+        m: &OBSTACLE_DISTANCE_3D_DATA,
+        pose: Option<&Pose>,
+    ) -> Result<(), Reject> {
         let xyz = [f64::from(m.x), f64::from(m.y), f64::from(m.z)];
         let p_body = match m.frame {
             MavFrame::MAV_FRAME_BODY_FRD => frd_to_flu(xyz),
@@ -461,6 +474,7 @@ impl CloudAssembler {
                 max_range_m: max_d,
             });
             self.open_ms = t;
+            self.closed = false;
         } else if self.closed {
             self.closed = false;
         }
@@ -531,7 +545,10 @@ pub fn gme_from_follow_target(m: &FOLLOW_TARGET_DATA, origin: &LocalOrigin) -> O
 }
 
 /// The GME position of a GLOBAL_POSITION_INT; `None` if it has no usable position.
-pub fn gme_from_global_position(m: &GLOBAL_POSITION_INT_DATA, origin: &LocalOrigin) -> Option<GmeFix> {
+pub fn gme_from_global_position(
+    m: &GLOBAL_POSITION_INT_DATA,
+    origin: &LocalOrigin,
+) -> Option<GmeFix> {
     let g = LatLonAlt::from_int(m.lat, m.lon, m.alt);
     if !g.is_valid() || (m.lat == 0 && m.lon == 0) {
         return None;

@@ -9,7 +9,7 @@
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs, UdpSocket};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// A link that cannot be opened or used.
 #[derive(Debug, thiserror::Error)]
@@ -92,9 +92,7 @@ impl Endpoint {
     /// assert!(Endpoint::parse("carrier-pigeon:1").is_err());
     /// ```
     pub fn parse(url: &str) -> Result<Endpoint, LinkError> {
-        let (scheme, rest) = url
-            .split_once(':')
-            .ok_or_else(|| bad(url, "no scheme"))?;
+        let (scheme, rest) = url.split_once(':').ok_or_else(|| bad(url, "no scheme"))?;
         let rest = rest.strip_prefix("//").unwrap_or(rest);
         match scheme {
             "udpin" | "udp" => Ok(Endpoint::UdpIn(socket_addr(url, rest)?)),
@@ -150,8 +148,22 @@ pub struct Link {
     dropped_sends: u64,
 }
 
-/// Smallest read timeout used (the OS refuses zero), s.
-const MIN_TIMEOUT: Duration = Duration::from_micros(50);
+/// Socket buffer size asked for on UDP links, bytes (a 3-D lidar scan sent
+/// unthinned is a burst of a few hundred kB; the kernel caps it at `net.core.rmem_max`).
+pub const UDP_BUFFER_BYTES: usize = 4 << 20;
+
+/// A UDP socket bound to `addr`, non-blocking, with large buffers (best effort).
+fn udp_socket(addr: SocketAddr) -> std::io::Result<UdpSocket> {
+    let socket = UdpSocket::bind(addr)?;
+    socket.set_nonblocking(true)?;
+    let r = socket2::SockRef::from(&socket);
+    let _ = r.set_recv_buffer_size(UDP_BUFFER_BYTES);
+    let _ = r.set_send_buffer_size(UDP_BUFFER_BYTES);
+    Ok(socket)
+}
+
+/// Sleep between two polls of a socket with nothing to read.
+pub const POLL_SLEEP: Duration = Duration::from_micros(200);
 
 impl Link {
     /// Opens the link `url`.
@@ -162,11 +174,14 @@ impl Link {
             source,
         };
         let transport = match &endpoint {
-            Endpoint::UdpIn(addr) => Transport::Udp {
-                socket: UdpSocket::bind(addr).map_err(io)?,
-                peer: None,
-                learn_peer: true,
-            },
+            Endpoint::UdpIn(addr) => {
+                let socket = udp_socket(*addr).map_err(io)?;
+                Transport::Udp {
+                    socket,
+                    peer: None,
+                    learn_peer: true,
+                }
+            }
             Endpoint::UdpOut(addr) => {
                 let local: SocketAddr = if addr.ip().is_loopback() {
                     SocketAddr::new(addr.ip(), 0)
@@ -175,8 +190,9 @@ impl Link {
                 } else {
                     SocketAddr::from(([0u16; 8], 0))
                 };
+                let socket = udp_socket(local).map_err(io)?;
                 Transport::Udp {
-                    socket: UdpSocket::bind(local).map_err(io)?,
+                    socket,
                     peer: Some(*addr),
                     learn_peer: false,
                 }
@@ -184,6 +200,7 @@ impl Link {
             Endpoint::TcpOut(addr) => {
                 let s = TcpStream::connect_timeout(addr, Duration::from_secs(5)).map_err(io)?;
                 s.set_nodelay(true).map_err(io)?;
+                s.set_nonblocking(true).map_err(io)?;
                 Transport::TcpOut(s)
             }
             Endpoint::TcpIn(addr) => {
@@ -196,7 +213,7 @@ impl Link {
             }
             Endpoint::Serial { path, baud } => {
                 let port = serialport::new(path, *baud)
-                    .timeout(Duration::from_millis(5))
+                    .timeout(Duration::from_millis(1))
                     .open()
                     .map_err(|e| LinkError::Serial {
                         url: url.to_string(),
@@ -252,65 +269,65 @@ impl Link {
     /// A datagram link returns one datagram per call. Errors of the moment
     /// (a peer that went away, an interrupted call) return no bytes, never
     /// an error: a link only fails when it is opened.
+    ///
+    /// Sockets are polled without blocking, sleeping [`POLL_SLEEP`] between
+    /// tries: a socket time-out would be rounded up to the kernel's tick
+    /// (several ms), too coarse for a simulator running faster than real time.
     pub fn recv(&mut self, timeout: Duration) -> &[u8] {
-        let timeout = timeout.max(MIN_TIMEOUT);
-        let n = match &mut self.transport {
+        let until = Instant::now() + timeout;
+        loop {
+            let n = self.try_recv();
+            let now = Instant::now();
+            if n > 0 || now >= until {
+                return &self.buf[..n];
+            }
+            std::thread::sleep((until - now).min(POLL_SLEEP));
+        }
+    }
+
+    /// One try at reading, without waiting (serial waits up to 1 ms); the byte count.
+    fn try_recv(&mut self) -> usize {
+        match &mut self.transport {
             Transport::Udp {
                 socket,
                 peer,
                 learn_peer,
-            } => {
-                let _ = socket.set_read_timeout(Some(timeout));
-                match socket.recv_from(&mut self.buf) {
-                    Ok((n, from)) => {
-                        if *learn_peer {
-                            *peer = Some(from);
-                        }
-                        n
+            } => match socket.recv_from(&mut self.buf) {
+                Ok((n, from)) => {
+                    if *learn_peer {
+                        *peer = Some(from);
                     }
-                    Err(_) => 0,
+                    n
                 }
-            }
-            Transport::TcpOut(s) => {
-                let _ = s.set_read_timeout(Some(timeout));
-                read_some(s, &mut self.buf)
-            }
+                Err(_) => 0,
+            },
+            Transport::TcpOut(s) => read_some(s, &mut self.buf),
             Transport::TcpIn { listener, client } => {
                 if client.is_none() {
                     if let Ok((s, _)) = listener.accept() {
-                        let _ = s.set_nonblocking(false);
+                        let _ = s.set_nonblocking(true);
                         let _ = s.set_nodelay(true);
                         *client = Some(s);
                     }
                 }
                 match client {
-                    Some(s) => {
-                        let _ = s.set_read_timeout(Some(timeout));
-                        match s.read(&mut self.buf) {
-                            Ok(0) => {
-                                *client = None;
-                                0
-                            }
-                            Ok(n) => n,
-                            Err(e) if is_transient(&e) => 0,
-                            Err(_) => {
-                                *client = None;
-                                0
-                            }
+                    Some(s) => match s.read(&mut self.buf) {
+                        Ok(0) => {
+                            *client = None;
+                            0
                         }
-                    }
-                    None => {
-                        std::thread::sleep(timeout.min(Duration::from_millis(5)));
-                        0
-                    }
+                        Ok(n) => n,
+                        Err(e) if is_transient(&e) => 0,
+                        Err(_) => {
+                            *client = None;
+                            0
+                        }
+                    },
+                    None => 0,
                 }
             }
-            Transport::Serial(port) => {
-                let _ = port.set_timeout(timeout);
-                read_some(port, &mut self.buf)
-            }
-        };
-        &self.buf[..n]
+            Transport::Serial(port) => read_some(port, &mut self.buf),
+        }
     }
 
     /// Sends bytes (one datagram on UDP). Returns whether they went out.
@@ -320,10 +337,10 @@ impl Link {
                 Some(p) => socket.send_to(bytes, *p).is_ok(),
                 None => false,
             },
-            Transport::TcpOut(s) => s.write_all(bytes).is_ok(),
+            Transport::TcpOut(s) => write_all_patiently(s, bytes),
             Transport::TcpIn { client, .. } => match client {
                 Some(s) => {
-                    let ok = s.write_all(bytes).is_ok();
+                    let ok = write_all_patiently(s, bytes);
                     if !ok {
                         *client = None;
                     }
@@ -338,6 +355,21 @@ impl Link {
         }
         ok
     }
+}
+
+/// Writes all of `bytes` to a non-blocking stream, waiting up to 100 ms
+/// while its buffer is full.
+fn write_all_patiently<W: Write>(w: &mut W, mut bytes: &[u8]) -> bool {
+    let until = Instant::now() + Duration::from_millis(100);
+    while !bytes.is_empty() {
+        match w.write(bytes) {
+            Ok(0) => return false,
+            Ok(n) => bytes = &bytes[n..],
+            Err(e) if is_transient(&e) && Instant::now() < until => std::thread::sleep(POLL_SLEEP),
+            Err(_) => return false,
+        }
+    }
+    true
 }
 
 fn is_transient(e: &std::io::Error) -> bool {

@@ -55,7 +55,10 @@ pub fn px4_custom_mode(main: u8, sub: u8) -> u32 {
 
 /// The main and sub mode of a PX4 `custom_mode`.
 pub fn px4_main_sub(custom_mode: u32) -> (u8, u8) {
-    (((custom_mode >> 16) & 0xFF) as u8, ((custom_mode >> 24) & 0xFF) as u8)
+    (
+        ((custom_mode >> 16) & 0xFF) as u8,
+        ((custom_mode >> 24) & 0xFF) as u8,
+    )
 }
 
 /// The `custom_mode` the bridge commands for following: OFFBOARD on PX4, GUIDED on ArduPilot.

@@ -22,7 +22,10 @@ fn main() {
         }
     };
     scenario.duration_s = 60.0;
-    println!("60 s flight of {} with the escape planner, one core:", scenario.name);
+    println!(
+        "60 s flight of {} with the escape planner, one core:",
+        scenario.name
+    );
     for (label, kind) in [
         ("lidar 360 x 31 at 10 Hz", SensorKind::Lidar),
         ("oracle", SensorKind::Oracle),

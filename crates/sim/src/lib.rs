@@ -12,6 +12,4 @@ mod runner;
 mod world_sim;
 
 pub use runner::{follow_config, make_planner, run, vehicle_limits, SimError};
-pub use world_sim::{
-    steps_per, stream_seed, Simulation, CLIMB_DONE_MARGIN_M, PHYSICS_DT_S,
-};
+pub use world_sim::{steps_per, stream_seed, Simulation, CLIMB_DONE_MARGIN_M, PHYSICS_DT_S};

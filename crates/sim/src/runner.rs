@@ -12,7 +12,7 @@ use escapefield_onboard::gme::{GmeEstimator, GmeEstimatorConfig, GmeReport};
 use escapefield_onboard::perception::{Perception, PerceptionConfig};
 use escapefield_onboard::planner::{build_planner, PlanInput, PlannerContext, PlannerKind};
 use escapefield_onboard::types::{FollowConfig, Setpoint, VehicleLimits, VehicleState, YawMode};
-use escapefield_scenario::{Scenario, YawCfg};
+use escapefield_scenario::{Scenario, SensorKind, YawCfg};
 use escapefield_vehicle::VelocityCommand;
 
 use crate::log::{LogRow, RunLog};
@@ -95,6 +95,7 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
     let mut estimator = GmeEstimator::new(GmeEstimatorConfig::default());
 
     let plan_every = steps_per(scenario.drone.control_rate_hz);
+    let is_oracle = scenario.sensor.kind == SensorKind::Oracle;
     let total_steps = (scenario.duration_s / PHYSICS_DT_S).round() as u64;
 
     let vehicle_state = |sim: &Simulation| {
@@ -141,7 +142,7 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
         if sim.scan_due() {
             pending_scan = sim.scan();
         }
-        if step % plan_every == 0 {
+        if step.is_multiple_of(plan_every) {
             let t_s = sim.t_s();
             for r in sim.poll_reports() {
                 estimator.push(GmeReport {
@@ -150,14 +151,13 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
                 });
             }
             let state = vehicle_state(&sim);
-            let oracle = pending_scan.is_none().then(|| sim.oracle());
+            // The oracle's exact geometry is the sensor's work, not perception's: fetched before the clock starts.
+            let exact = is_oracle.then(|| sim.oracle());
             let started = Instant::now();
-            match (pending_scan.take(), oracle) {
-                (Some(scan), _) => perception.update_scan(&scan, &state),
-                (None, Some(exact)) if scenario.sensor.kind == escapefield_scenario::SensorKind::Oracle => {
-                    perception.update_exact(t_s, &exact)
-                }
-                _ => {}
+            if let Some(scan) = pending_scan.take() {
+                perception.update_scan(&scan, &state);
+            } else if let Some(exact) = exact.as_deref() {
+                perception.update_exact(t_s, exact);
             }
             let estimate = estimator.estimate(t_s);
             let out = planner.plan(&PlanInput {

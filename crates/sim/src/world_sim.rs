@@ -85,10 +85,9 @@ impl Simulation {
         let mut world = World::new(scenario);
         world.set_time(0.0);
         let lidar = match scenario.sensor.kind {
-            SensorKind::Lidar | SensorKind::Lidar2d => Some(Lidar::new(
-                &scenario.sensor,
-                stream_seed(scenario.seed, 3),
-            )),
+            SensorKind::Lidar | SensorKind::Lidar2d => {
+                Some(Lidar::new(&scenario.sensor, stream_seed(scenario.seed, 3)))
+            }
             SensorKind::Oracle => None,
         };
         let vehicle = make_vehicle(scenario);
@@ -163,7 +162,7 @@ impl Simulation {
 
     /// Whether the lidar takes a scan at this step (never for the oracle).
     pub fn scan_due(&self) -> bool {
-        self.lidar.is_some() && self.step % self.scan_every == 0
+        self.lidar.is_some() && self.step.is_multiple_of(self.scan_every)
     }
 
     /// A lidar scan from the drone's current pose, `None` for the oracle sensor.

@@ -36,7 +36,10 @@ fn a_drone_flown_through_a_thin_wall_at_25_mps_is_reported_as_collided() {
         let c = log.collision.expect("the wall must be hit");
         assert_eq!(c.with, CollisionWith::Obstacle(0));
         // It hit the wall's near face, not somewhere behind it.
-        assert!((c.pos_m.x - (300.0 - 0.1 - s.drone.radius_m)).abs() < 0.05, "{c:?}");
+        assert!(
+            (c.pos_m.x - (300.0 - 0.1 - s.drone.radius_m)).abs() < 0.05,
+            "{c:?}"
+        );
         // The speed at impact was well above 20 m/s.
         let last = log.rows.last().expect("rows");
         assert!(last.vel_mps.x > 20.0, "impact speed {}", last.vel_mps.x);

@@ -4,7 +4,8 @@
 //! the family and the seed, and keeps it only if the offline shortest-path
 //! search finds a path from the start (after the climb) to the end of the
 //! road that keeps d0 from every static obstacle within the altitude band and
-//! the corridor; otherwise it draws again from the same stream. The same
+//! the corridor (10 m either side of the road, 25 m around the obstacles near
+//! it); otherwise it draws again from the same stream. The same
 //! family and seed always give the same scene.
 
 mod families;
@@ -12,7 +13,7 @@ pub mod parts;
 
 use escapefield_scenario::{DroneCfg, MotionCfg, Scenario};
 use escapefield_world::World;
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -29,10 +30,14 @@ pub const RUNUP_M: f64 = 120.0;
 /// Straight road after the last encounter, m.
 pub const RUNOUT_M: f64 = 80.0;
 
-/// The shortest path must stay within this horizontal distance of the road, m
-/// (a follow drone stays near its vehicle; without it the optimum of a route
-/// with turns would cut across the blocks).
-pub const CORRIDOR_HALF_WIDTH_M: f64 = 40.0;
+/// The shortest path must stay within this horizontal distance of the road, m,
+/// except near obstacles (a follow drone stays over its vehicle's road; without
+/// a bound the optimum of a route with turns would cut across the blocks) ...
+pub const ROAD_HALF_WIDTH_M: f64 = 10.0;
+
+/// ... where it may go as far as this beyond the plan-view bounds of any
+/// static obstacle that comes within the road's band, m (room for every detour).
+pub const DETOUR_MARGIN_M: f64 = 25.0;
 
 /// Draws per seed before giving up (never reached in practice).
 pub const MAX_ATTEMPTS: u32 = 50;
@@ -150,7 +155,12 @@ pub struct BenchScene {
 impl BenchScene {
     /// The scenario's name at `speed_mps`: `bench-FAMILY-sSEED-vSPEED`.
     pub fn name(&self, speed_mps: f64) -> String {
-        format!("bench-{}-s{}-v{}", self.family, self.seed, fmt_speed(speed_mps))
+        format!(
+            "bench-{}-s{}-v{}",
+            self.family,
+            self.seed,
+            fmt_speed(speed_mps)
+        )
     }
 
     /// The scenario at the row's speed `speed_mps`.
@@ -178,7 +188,8 @@ pub fn fmt_speed(speed_mps: f64) -> String {
 
 /// The random stream of a family and seed.
 pub fn rng_for(family: Family, seed: u64) -> ChaCha8Rng {
-    let s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ family.salt().wrapping_mul(0xD1B5_4A32_D192_ED03);
+    let s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ family.salt().wrapping_mul(0xD1B5_4A32_D192_ED03);
     ChaCha8Rng::seed_from_u64(s)
 }
 
@@ -207,10 +218,20 @@ pub fn course_optimum(course: &Course) -> Option<ShortestPath> {
         drone.clearance_m,
         (drone.min_altitude_m, drone.max_altitude_m),
     );
-    q.corridor = Some(Corridor {
-        points_m: course.road_m.clone(),
-        half_width_m: CORRIDOR_HALF_WIDTH_M,
-    });
+    let mut corridor = Corridor::band(course.road_m.clone(), ROAD_HALF_WIDTH_M);
+    for i in 0..world.len() {
+        let (lo, hi) = world.bounds(i);
+        let (lo, hi) = (lo.truncate(), hi.truncate());
+        let centre = 0.5 * (lo + hi);
+        let reach = 0.5 * (hi - lo).length() + drone.radius_m + drone.clearance_m;
+        if corridor.distance_m(centre) <= ROAD_HALF_WIDTH_M + reach {
+            corridor.zones_m.push((
+                lo - DVec2::splat(DETOUR_MARGIN_M),
+                hi + DVec2::splat(DETOUR_MARGIN_M),
+            ));
+        }
+    }
+    q.corridor = Some(corridor);
     shortest_path(&q)
 }
 

@@ -52,9 +52,9 @@ pub fn poles(rng: &mut ChaCha8Rng, f: &RoadFrame, length_m: f64, follow_z_m: f64
             let side = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
             side * rng.random_range(2.5..14.0)
         };
-        let apart = placed.iter().all(|&(a, l, r)| {
-            DVec2::new(a - along, l - left).length() > r + radius + 0.3
-        });
+        let apart = placed
+            .iter()
+            .all(|&(a, l, r)| DVec2::new(a - along, l - left).length() > r + radius + 0.3);
         if !apart {
             continue;
         }
@@ -62,11 +62,9 @@ pub fn poles(rng: &mut ChaCha8Rng, f: &RoadFrame, length_m: f64, follow_z_m: f64
         if pole_blocks(left, radius, height, follow_z_m) {
             piece.encounters += 1;
         }
-        piece.obstacles.push(pole(
-            f.point(along, left, 0.0).truncate(),
-            radius,
-            height,
-        ));
+        piece
+            .obstacles
+            .push(pole(f.point(along, left, 0.0).truncate(), radius, height));
     }
     piece.encounters = piece.encounters.max(1);
     piece
@@ -164,7 +162,9 @@ pub fn pair(rng: &mut ChaCha8Rng, f: &RoadFrame, follow_z_m: f64) -> Piece {
         } else {
             let (l, w) = (base_len * k, base_wid * k);
             length = length.max(l);
-            let c = f.point(0.5 * base_len, inner + side * 0.5 * w, 0.0).truncate();
+            let c = f
+                .point(0.5 * base_len, inner + side * 0.5 * w, 0.0)
+                .truncate();
             obstacles.push(block(c, l, w, 0.0, height, f.heading_rad()));
         }
     }
@@ -210,7 +210,12 @@ pub fn intruder(rng: &mut ChaCha8Rng, at_m: f64) -> Intruder {
 /// from `d_in` to `d_out` (unit vectors, 90 degrees apart): one on the inside
 /// corner always, one on each other corner with probability 0.75; each set
 /// back 5 to 12 m from both roads, 15 to 40 m on a side, 15 to 50 m tall.
-pub fn crossroads(rng: &mut ChaCha8Rng, corner: DVec2, d_in: DVec2, d_out: DVec2) -> Vec<ObstacleCfg> {
+pub fn crossroads(
+    rng: &mut ChaCha8Rng,
+    corner: DVec2,
+    d_in: DVec2,
+    d_out: DVec2,
+) -> Vec<ObstacleCfg> {
     let mut out = Vec::new();
     // (sign along d_in, sign along d_out); the inside corner is (-1, +1).
     for (k, (s_in, s_out)) in [(-1.0, 1.0), (1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
@@ -236,7 +241,12 @@ pub fn crossroads(rng: &mut ChaCha8Rng, corner: DVec2, d_in: DVec2, d_out: DVec2
 
 /// A tower (an upright cylinder) on the inside of a zig-zag corner at
 /// `corner`, where the road turns from `d_in` to `d_out`.
-pub fn zig_tower(rng: &mut ChaCha8Rng, corner: DVec2, d_in: DVec2, d_out: DVec2) -> Vec<ObstacleCfg> {
+pub fn zig_tower(
+    rng: &mut ChaCha8Rng,
+    corner: DVec2,
+    d_in: DVec2,
+    d_out: DVec2,
+) -> Vec<ObstacleCfg> {
     let inside = (d_out - d_in).normalize_or(d_in.perp());
     let radius = rng.random_range(3.0..8.0);
     let set = rng.random_range(6.0..12.0);

@@ -61,13 +61,9 @@ impl<'q, 'w> Grid<'q, 'w> {
         let (mut lo, mut hi) = (q.start_m.min(q.goal_m), q.start_m.max(q.goal_m));
         match &q.corridor {
             Some(cor) => {
-                for p in &cor.points_m {
-                    lo = lo.min(p.extend(lo.z));
-                    hi = hi.max(p.extend(hi.z));
-                }
-                let w = DVec3::new(cor.half_width_m, cor.half_width_m, 0.0);
-                lo -= w;
-                hi += w;
+                let (a, b) = cor.bounds_m();
+                lo = lo.min(a.extend(lo.z));
+                hi = hi.max(b.extend(hi.z));
             }
             None => {
                 let m = DVec3::new(q.margin_m, q.margin_m, 0.0);
@@ -123,8 +119,9 @@ impl<'q, 'w> Grid<'q, 'w> {
         let inside: Vec<bool> = (0..cols)
             .map(|k| {
                 let (ix, iy) = ((k as i64) % nx, (k as i64) / nx);
-                let p = self.origin_m.truncate() + glam::DVec2::new(ix as f64, iy as f64) * self.cell_m;
-                cor.distance_m(p) <= cor.half_width_m + self.cell_m
+                let p =
+                    self.origin_m.truncate() + glam::DVec2::new(ix as f64, iy as f64) * self.cell_m;
+                cor.contains_within(p, self.cell_m)
             })
             .collect();
         let mut dist = vec![f64::INFINITY; cols];
@@ -142,7 +139,8 @@ impl<'q, 'w> Grid<'q, 'w> {
         for dx in -2i64..=2 {
             for dy in -2i64..=2 {
                 let m = dx.abs().max(dy.abs());
-                let gcd1 = !(dx.abs() == 2 && dy.abs() % 2 == 0 || dy.abs() == 2 && dx.abs() % 2 == 0);
+                let gcd1 =
+                    !(dx.abs() == 2 && dy.abs() % 2 == 0 || dy.abs() == 2 && dx.abs() % 2 == 0);
                 if m > 0 && gcd1 {
                     steps.push((dx, dy, ((dx * dx + dy * dy) as f64).sqrt() * self.cell_m));
                 }

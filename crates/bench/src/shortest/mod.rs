@@ -39,35 +39,82 @@ pub const CHECK_SLACK_M: f64 = 1e-4;
 /// Default grid cell, m.
 pub const DEFAULT_CELL_M: f64 = 2.0;
 
-/// A band either side of a ground polyline (the road): points farther than
-/// `half_width_m` from it horizontally are out of bounds.
+/// Where the path may go in plan: a band either side of a ground polyline
+/// (the road), widened by rectangles (around the obstacles, where detours are
+/// needed). Points outside both are out of bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Corridor {
     /// The polyline's points (x, y), m; at least one.
     pub points_m: Vec<DVec2>,
     /// Largest horizontal distance from the polyline, m.
     pub half_width_m: f64,
+    /// Axis-aligned rectangles (lowest and highest corner, m) also in bounds.
+    pub zones_m: Vec<(DVec2, DVec2)>,
 }
 
 impl Corridor {
+    /// A plain band of `half_width_m` either side of `points_m`.
+    pub fn band(points_m: Vec<DVec2>, half_width_m: f64) -> Self {
+        Corridor {
+            points_m,
+            half_width_m,
+            zones_m: Vec::new(),
+        }
+    }
+
     /// Horizontal distance from `p` to the polyline, m.
     pub fn distance_m(&self, p: DVec2) -> f64 {
         polyline_distance_m(&self.points_m, p)
     }
 
-    /// Whether `p` lies within the band (with a small tolerance).
-    pub fn contains(&self, p: DVec2) -> bool {
-        self.distance_m(p) <= self.half_width_m + 1e-9
+    /// Whether `p` lies within the band or a zone, each widened by `slack_m`.
+    pub fn contains_within(&self, p: DVec2, slack_m: f64) -> bool {
+        self.distance_m(p) <= self.half_width_m + slack_m
+            || self
+                .zones_m
+                .iter()
+                .any(|(lo, hi)| p.cmpge(*lo - slack_m).all() && p.cmple(*hi + slack_m).all())
     }
 
-    /// The point of the band nearest to `p` (p itself if inside).
+    /// Whether `p` lies within the band or a zone (with a small tolerance).
+    pub fn contains(&self, p: DVec2) -> bool {
+        self.contains_within(p, 1e-9)
+    }
+
+    /// The point in bounds nearest to `p` (p itself if inside).
     pub fn project(&self, p: DVec2) -> DVec2 {
-        let (d, q) = polyline_nearest(&self.points_m, p);
-        if d <= self.half_width_m || d <= 0.0 {
-            p
-        } else {
-            q + (p - q) * ((self.half_width_m - 1e-6) / d)
+        if self.contains(p) {
+            return p;
         }
+        let (d, q) = polyline_nearest(&self.points_m, p);
+        let mut best = if d > 0.0 {
+            q + (p - q) * ((self.half_width_m - 1e-6) / d)
+        } else {
+            q
+        };
+        for (lo, hi) in &self.zones_m {
+            let c = p.clamp(*lo, *hi);
+            if c.distance(p) < best.distance(p) {
+                best = c;
+            }
+        }
+        best
+    }
+
+    /// The bounding rectangle of everything in bounds (lowest, highest corner), m.
+    pub fn bounds_m(&self) -> (DVec2, DVec2) {
+        let w = DVec2::splat(self.half_width_m);
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        for p in &self.points_m {
+            lo = lo.min(*p - w);
+            hi = hi.max(*p + w);
+        }
+        for (a, b) in &self.zones_m {
+            lo = lo.min(*a);
+            hi = hi.max(*b);
+        }
+        (lo, hi)
     }
 }
 

@@ -125,16 +125,16 @@ pub(crate) fn repair(q: &PathQuery<'_>, path: Vec<DVec3>) -> Option<Vec<DVec3>> 
     for _ in 0..80 {
         let mut moved = false;
         let n = p.len();
-        for i in 1..n - 1 {
-            if let Some((d, k)) = q.world.clearance(p[i], 0.0) {
+        for v in &mut p[1..n - 1] {
+            if let Some((d, k)) = q.world.clearance(*v, 0.0) {
                 if d < r + 0.005 {
-                    let normal = q.world.normal(k, p[i]);
+                    let normal = q.world.normal(k, *v);
                     let normal = if normal.is_finite() && normal.length() > 0.5 {
                         normal
                     } else {
                         DVec3::Z
                     };
-                    p[i] = into_space(q, p[i] + normal * ((target - d) * 0.7));
+                    *v = into_space(q, *v + normal * ((target - d) * 0.7));
                     moved = true;
                 }
             }

@@ -6,7 +6,10 @@ use clap::{Parser, Subcommand};
 use escapefield_mavlink::{run_fly, run_sim, FlyArgs, SimArgs};
 
 #[derive(Parser)]
-#[command(name = "escapefield-mavlink", about = "The escapefield MAVLink bridge: fly and sim")]
+#[command(
+    name = "escapefield-mavlink",
+    about = "The escapefield MAVLink bridge: fly and sim"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -263,7 +263,12 @@ fn scenario_text(text: &str) -> String {
     for line in text.lines() {
         let t = line.trim_start();
         if let Some(h) = t.strip_prefix('[') {
-            let name = h.trim_start_matches('[').split([']', '.']).next().unwrap_or("").trim();
+            let name = h
+                .trim_start_matches('[')
+                .split([']', '.'])
+                .next()
+                .unwrap_or("")
+                .trim();
             blank = BRIDGE_TABLES.contains(&name);
         }
         if !blank {
@@ -317,19 +322,25 @@ impl FlyConfig {
                 message: format!("{line}:{col}: {}", e.message()),
             }
         })?;
-        let scenario = escapefield_scenario::parse_str(&scenario_text(text), file).map_err(|mut e| {
-            e.line = e.line.saturating_sub(1).max(1);
-            e
-        })?;
-        let planner = PlannerKind::from_name(&shape.fly.planner).ok_or_else(|| ConfigError::Value {
-            file: file.to_string(),
-            key: "fly.planner".into(),
-            message: format!(
-                "unknown planner `{}` (known: {})",
-                shape.fly.planner,
-                PlannerKind::ALL.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")
-            ),
-        })?;
+        let scenario =
+            escapefield_scenario::parse_str(&scenario_text(text), file).map_err(|mut e| {
+                e.line = e.line.saturating_sub(1).max(1);
+                e
+            })?;
+        let planner =
+            PlannerKind::from_name(&shape.fly.planner).ok_or_else(|| ConfigError::Value {
+                file: file.to_string(),
+                key: "fly.planner".into(),
+                message: format!(
+                    "unknown planner `{}` (known: {})",
+                    shape.fly.planner,
+                    PlannerKind::ALL
+                        .iter()
+                        .map(|k| k.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })?;
         // The planner's constants are checked now, not in flight.
         escapefield_sim::make_planner(&scenario, planner)?;
         let positive = |key: &str, v: f64| {
@@ -364,7 +375,11 @@ impl FlyConfig {
         let o = &shape.obstacle_3d;
         positive("obstacle_3d.azimuth_step_deg", o.azimuth_step_deg)?;
         positive("obstacle_3d.elevation_step_deg", o.elevation_step_deg)?;
-        if !o.elevation_deg.iter().all(|x| x.is_finite() && x.abs() <= 90.0) {
+        if !o
+            .elevation_deg
+            .iter()
+            .all(|x| x.is_finite() && x.abs() <= 90.0)
+        {
             return Err(ConfigError::Value {
                 file: file.to_string(),
                 key: "obstacle_3d.elevation_deg".into(),

@@ -184,13 +184,14 @@ impl<'a> Fly<'a> {
     fn new(cfg: &'a FlyConfig, args: &FlyArgs) -> Result<Fly<'a>, FlyError> {
         let mut planner_kind = cfg.planner;
         if let Some(name) = &args.planner {
-            planner_kind = escapefield_onboard::planner::PlannerKind::from_name(name).ok_or_else(|| {
-                config::ConfigError::Value {
-                    file: "--planner".into(),
-                    key: "planner".into(),
-                    message: format!("unknown planner `{name}`"),
-                }
-            })?;
+            planner_kind =
+                escapefield_onboard::planner::PlannerKind::from_name(name).ok_or_else(|| {
+                    config::ConfigError::Value {
+                        file: "--planner".into(),
+                        key: "planner".into(),
+                        message: format!("unknown planner `{name}`"),
+                    }
+                })?;
         }
         let planner = escapefield_sim::make_planner(&cfg.scenario, planner_kind)
             .map_err(config::ConfigError::from)?;
@@ -407,7 +408,9 @@ impl<'a> Fly<'a> {
                         self.activate = true;
                         self.event("vehicle state back: resuming".into());
                     }
-                    let q = self.attitude.map_or(DQuat::from_rotation_z(yaw), |(_, q)| q);
+                    let q = self
+                        .attitude
+                        .map_or(DQuat::from_rotation_z(yaw), |(_, q)| q);
                     self.poses.push(Pose {
                         t_s: s.t_s,
                         pos_m: s.pos_m,
@@ -429,14 +432,19 @@ impl<'a> Fly<'a> {
                 let g = LatLonAlt::from_int(o.latitude, o.longitude, o.altitude);
                 if g.is_valid() {
                     let new = LocalOrigin::new(g);
-                    if self.origin.is_none_or(|old| !self.origin_from_gps || old.origin() != g) {
+                    if self
+                        .origin
+                        .is_none_or(|old| !self.origin_from_gps || old.origin() != g)
+                    {
                         let had = self.origin.is_some() && self.origin_from_gps;
                         self.origin = Some(new);
                         self.origin_from_gps = true;
                         self.event(format!(
                             "local origin {}: {:.7}, {:.7}, {:.2} m (GPS_GLOBAL_ORIGIN)",
                             if had { "moved" } else { "known" },
-                            g.lat_deg, g.lon_deg, g.alt_m
+                            g.lat_deg,
+                            g.lon_deg,
+                            g.alt_m
                         ));
                     }
                 } else {
@@ -503,14 +511,24 @@ impl<'a> Fly<'a> {
                 let ours = a.target_system == 0 || a.target_system == self.cfg.mavlink.system_id;
                 let watched = matches!(
                     a.command,
-                    MavCmd::MAV_CMD_DO_SET_MODE | MavCmd::MAV_CMD_COMPONENT_ARM_DISARM | MavCmd::MAV_CMD_NAV_TAKEOFF
+                    MavCmd::MAV_CMD_DO_SET_MODE
+                        | MavCmd::MAV_CMD_COMPONENT_ARM_DISARM
+                        | MavCmd::MAV_CMD_NAV_TAKEOFF
                 );
                 if ours && watched && a.result != MavResult::MAV_RESULT_ACCEPTED {
-                    self.event(format!("autopilot answered {:?} to {:?}", a.result, a.command));
+                    self.event(format!(
+                        "autopilot answered {:?} to {:?}",
+                        a.result, a.command
+                    ));
                 }
             }
             MavMessage::STATUSTEXT(s) => {
-                let text = s.text.to_str().unwrap_or("").trim_end_matches('\0').to_string();
+                let text = s
+                    .text
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string();
                 if !text.is_empty() {
                     self.event(format!("autopilot says: {text}"));
                 }
@@ -539,7 +557,9 @@ impl<'a> Fly<'a> {
             system_id: f.system_id,
             component_id: f.component_id,
             firmware,
-            armed: hb.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
+            armed: hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
             custom_mode: hb.custom_mode,
             last_heartbeat: Instant::now(),
             in_air: None,
@@ -549,15 +569,28 @@ impl<'a> Fly<'a> {
             f.system_id,
             f.component_id,
             firmware,
-            if fw.is_none() { " (assumed: it says neither PX4 nor ArduPilot)" } else { "" },
+            if fw.is_none() {
+                " (assumed: it says neither PX4 nor ArduPilot)"
+            } else {
+                ""
+            },
             mode_name(firmware, hb.custom_mode),
-            if hb.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED) { "armed" } else { "disarmed" }
+            if hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+            {
+                "armed"
+            } else {
+                "disarmed"
+            }
         ));
     }
 
     fn heartbeat(&mut self, hb: &HEARTBEAT_DATA) {
         if let Some(ap) = self.ap.as_mut() {
-            ap.armed = hb.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
+            ap.armed = hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
             ap.custom_mode = hb.custom_mode;
             ap.last_heartbeat = Instant::now();
         }
@@ -625,7 +658,8 @@ impl<'a> Fly<'a> {
                 let scan = ring.to_scan(&pose);
                 self.perception.update_scan(&scan, state);
                 self.counters.scans_2d += 1;
-                self.last_obstacle_s = Some(self.last_obstacle_s.map_or(ring.t_s, |t| t.max(ring.t_s)));
+                self.last_obstacle_s =
+                    Some(self.last_obstacle_s.map_or(ring.t_s, |t| t.max(ring.t_s)));
             }
         }
         if let Some(mut cloud) = self.clouds.take() {
@@ -636,7 +670,8 @@ impl<'a> Fly<'a> {
                 let scan = cloud.to_scan(&pose, &self.grid);
                 self.perception.update_scan(&scan, state);
                 self.counters.scans_3d += 1;
-                self.last_obstacle_s = Some(self.last_obstacle_s.map_or(cloud.t_s, |t| t.max(cloud.t_s)));
+                self.last_obstacle_s =
+                    Some(self.last_obstacle_s.map_or(cloud.t_s, |t| t.max(cloud.t_s)));
             }
         }
     }
@@ -646,7 +681,11 @@ impl<'a> Fly<'a> {
         if let Some(pose) = self.poses.latest() {
             for r in self.vertical.iter().flatten() {
                 if now - r.t_s <= self.cfg.failsafe.obstacle_stale_s {
-                    obs.extend(vertical_obstacle(r, &pose, self.perception.config().ground_margin_m));
+                    obs.extend(vertical_obstacle(
+                        r,
+                        &pose,
+                        self.perception.config().ground_margin_m,
+                    ));
                 }
             }
         }
@@ -658,7 +697,9 @@ impl<'a> Fly<'a> {
         self.perceive(&state);
         let estimate = self.estimator.estimate(t_s);
         let obstacles = self.obstacles(t_s);
-        let (sp, plan, mode): (Option<Setpoint>, Option<PlanOutput>, &'static str) = match &self.phase {
+        let (sp, plan, mode): (Option<Setpoint>, Option<PlanOutput>, &'static str) = match &self
+            .phase
+        {
             Phase::Engaged => {
                 let (sp, plan, mode) = self.engaged_setpoint(t_s, &state, &estimate, &obstacles);
                 (Some(sp), plan, mode)
@@ -678,7 +719,11 @@ impl<'a> Fly<'a> {
                 setpoint: sp,
                 plan,
                 mode,
-                gme_m: if estimate.valid { estimate.pos_m } else { DVec3::ZERO },
+                gme_m: if estimate.valid {
+                    estimate.pos_m
+                } else {
+                    DVec3::ZERO
+                },
                 gme_age_s: estimate.age_s,
                 obstacles: obstacles.len(),
             });
@@ -700,7 +745,11 @@ impl<'a> Fly<'a> {
         if obstacle_stale {
             if self.fs.obstacle_hold_z_m.is_none() {
                 self.fs.obstacle_hold_z_m = Some(state.pos_m.z);
-                let age = if obstacle_age.is_finite() { format!("{obstacle_age:.2} s old") } else { "none yet".into() };
+                let age = if obstacle_age.is_finite() {
+                    format!("{obstacle_age:.2} s old")
+                } else {
+                    "none yet".into()
+                };
                 self.event(format!(
                     "failsafe: obstacle data stale ({age}, limit {:.2} s): braking to zero horizontal velocity",
                     fs_cfg.obstacle_stale_s
@@ -723,7 +772,11 @@ impl<'a> Fly<'a> {
                 let p = state.pos_m;
                 let hold = DVec3::new(p.x, p.y, p.z.max(self.limits.min_altitude_m));
                 self.fs.gme_hold_m = Some(hold);
-                let age = if estimate.valid { format!("newest {:.2} s old", estimate.age_s) } else { "none yet".into() };
+                let age = if estimate.valid {
+                    format!("newest {:.2} s old", estimate.age_s)
+                } else {
+                    "none yet".into()
+                };
                 self.event(format!(
                     "failsafe: GME reports stale ({age}, limit {:.2} s): holding position at ({:.1}, {:.1}, {:.1}) m",
                     fs_cfg.gme_stale_s, hold.x, hold.y, hold.z
@@ -793,19 +846,31 @@ impl<'a> Fly<'a> {
                 .is_none_or(|t| now.duration_since(t) >= Duration::from_secs(2))
         {
             self.last_origin_request = Some(now);
-            self.command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [49.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-            self.command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            self.command(
+                MavCmd::MAV_CMD_REQUEST_MESSAGE,
+                [49.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            );
+            self.command(
+                MavCmd::MAV_CMD_REQUEST_MESSAGE,
+                [242.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            );
         }
         if !self.rates_requested && self.cfg.mavlink.request_rates {
             self.rates_requested = true;
             for id in [32.0f32, 30.0] {
-                self.command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [id, 20_000.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+                self.command(
+                    MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+                    [id, 20_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                );
             }
         }
         // No vehicle state while setpoints are due: brake, on the wall clock.
         let streaming = matches!(
             self.phase,
-            Phase::Streaming { .. } | Phase::RequestMode { .. } | Phase::Arming { .. } | Phase::Engaged
+            Phase::Streaming { .. }
+                | Phase::RequestMode { .. }
+                | Phase::Arming { .. }
+                | Phase::Engaged
         );
         let stale = self
             .state_wall
@@ -843,6 +908,8 @@ impl<'a> Fly<'a> {
         if phase == Phase::Engaged && self.phase != Phase::Engaged {
             self.engaged_since_s = Some(self.t());
             self.activate = true;
+            // The planner's ticks start at the next state.
+            self.next_tick_s = None;
         }
         self.phase = phase;
         self.phase_setpoints = 0;
@@ -861,7 +928,8 @@ impl<'a> Fly<'a> {
                 if !ap.armed {
                     missing.push("an armed vehicle (fly arms only with --arm-and-takeoff)");
                 } else if !self.airborne(self.cfg.engage.min_height_m) {
-                    missing.push("the vehicle in the air (fly takes off only with --arm-and-takeoff)");
+                    missing
+                        .push("the vehicle in the air (fly takes off only with --arm-and-takeoff)");
                 }
             }
         }
@@ -896,7 +964,10 @@ impl<'a> Fly<'a> {
             }
             Firmware::ArduPilot => (mode as f32, 0.0),
         };
-        self.command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, p2, p3, 0.0, 0.0, 0.0, 0.0]);
+        self.command(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, p2, p3, 0.0, 0.0, 0.0, 0.0],
+        );
     }
 
     fn engage_step(&mut self) {
@@ -928,17 +999,33 @@ impl<'a> Fly<'a> {
             }
             Phase::Streaming { since_s } => {
                 let rate_hz = self.limits.control_rate_hz;
-                let needed = (self.cfg.engage.stream_before_mode_s * rate_hz * 0.5).floor().max(1.0) as u64;
-                if now - since_s >= self.cfg.engage.stream_before_mode_s && self.phase_setpoints >= needed {
+                let needed = (self.cfg.engage.stream_before_mode_s * rate_hz * 0.5)
+                    .floor()
+                    .max(1.0) as u64;
+                if now - since_s >= self.cfg.engage.stream_before_mode_s
+                    && self.phase_setpoints >= needed
+                {
                     self.event(format!("asking for {}", self.follow_mode_name()));
                     self.request_mode();
-                    self.phase = Phase::RequestMode { attempts: 1, last_s: now };
+                    self.phase = Phase::RequestMode {
+                        attempts: 1,
+                        last_s: now,
+                    };
                 }
             }
-            Phase::RequestMode { attempts: a, last_s } => {
+            Phase::RequestMode {
+                attempts: a,
+                last_s,
+            } => {
                 if in_mode {
-                    self.event(format!("autopilot in {}", mode_name(ap.firmware, ap.custom_mode)));
-                    if ap.armed && (ap.firmware == Firmware::Px4 || self.airborne(self.limits.min_altitude_m - 1.0)) {
+                    self.event(format!(
+                        "autopilot in {}",
+                        mode_name(ap.firmware, ap.custom_mode)
+                    ));
+                    if ap.armed
+                        && (ap.firmware == Firmware::Px4
+                            || self.airborne(self.limits.min_altitude_m - 1.0))
+                    {
                         self.event("engaged: the planner flies".into());
                         self.set_phase(Phase::Engaged);
                     } else if ap.armed {
@@ -946,8 +1033,14 @@ impl<'a> Fly<'a> {
                         self.start_takeoff(now);
                     } else if self.arm_and_takeoff {
                         self.event("arming".into());
-                        self.command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-                        self.set_phase(Phase::Arming { attempts: 1, last_s: now });
+                        self.command(
+                            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        );
+                        self.set_phase(Phase::Arming {
+                            attempts: 1,
+                            last_s: now,
+                        });
                     } else {
                         self.stop(StopReason::Disarmed);
                     }
@@ -957,11 +1050,17 @@ impl<'a> Fly<'a> {
                         self.stop(StopReason::Refused { what });
                     } else {
                         self.request_mode();
-                        self.phase = Phase::RequestMode { attempts: a + 1, last_s: now };
+                        self.phase = Phase::RequestMode {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
                     }
                 }
             }
-            Phase::Arming { attempts: a, last_s } => {
+            Phase::Arming {
+                attempts: a,
+                last_s,
+            } => {
                 if !in_mode {
                     self.stop(StopReason::ModeLeft {
                         now: mode_name(ap.firmware, ap.custom_mode),
@@ -976,14 +1075,25 @@ impl<'a> Fly<'a> {
                     }
                 } else if now - last_s >= retry {
                     if a >= attempts {
-                        self.stop(StopReason::Refused { what: "arming".into() });
+                        self.stop(StopReason::Refused {
+                            what: "arming".into(),
+                        });
                     } else {
-                        self.command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-                        self.phase = Phase::Arming { attempts: a + 1, last_s: now };
+                        self.command(
+                            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        );
+                        self.phase = Phase::Arming {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
                     }
                 }
             }
-            Phase::TakingOff { attempts: a, last_s } => {
+            Phase::TakingOff {
+                attempts: a,
+                last_s,
+            } => {
                 let z = self.state.map_or(0.0, |s| s.pos_m.z);
                 if !in_mode {
                     self.stop(StopReason::ModeLeft {
@@ -996,15 +1106,23 @@ impl<'a> Fly<'a> {
                     self.set_phase(Phase::Engaged);
                 } else if now - last_s >= 5.0 * retry && z < self.takeoff_z_m + 0.3 {
                     if a >= attempts {
-                        self.stop(StopReason::Refused { what: "takeoff".into() });
+                        self.stop(StopReason::Refused {
+                            what: "takeoff".into(),
+                        });
                     } else {
                         self.send_takeoff();
                         self.takeoff_z_m = z;
-                        self.phase = Phase::TakingOff { attempts: a + 1, last_s: now };
+                        self.phase = Phase::TakingOff {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
                     }
                 } else if now - last_s >= 5.0 * retry {
                     self.takeoff_z_m = z;
-                    self.phase = Phase::TakingOff { attempts: a, last_s: now };
+                    self.phase = Phase::TakingOff {
+                        attempts: a,
+                        last_s: now,
+                    };
                 }
             }
             Phase::Engaged => {
@@ -1021,14 +1139,20 @@ impl<'a> Fly<'a> {
 
     fn send_takeoff(&mut self) {
         let alt = self.limits.min_altitude_m as f32;
-        self.command(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, alt]);
+        self.command(
+            MavCmd::MAV_CMD_NAV_TAKEOFF,
+            [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, alt],
+        );
     }
 
     fn start_takeoff(&mut self, now: f64) {
         self.event(format!("taking off to {:.1} m", self.limits.min_altitude_m));
         self.takeoff_z_m = self.state.map_or(0.0, |s| s.pos_m.z);
         self.send_takeoff();
-        self.set_phase(Phase::TakingOff { attempts: 1, last_s: now });
+        self.set_phase(Phase::TakingOff {
+            attempts: 1,
+            last_s: now,
+        });
     }
 
     fn summary(&self, stop: &StopReason) -> FlySummary {
@@ -1073,7 +1197,11 @@ pub fn fly(cfg: &FlyConfig, args: &FlyArgs) -> Result<FlyOutcome, FlyError> {
             "fly: planner {} on {}{}",
             f.planner.name(),
             args.connect,
-            if args.arm_and_takeoff { ", will arm and take off" } else { ", will not arm or take off" }
+            if args.arm_and_takeoff {
+                ", will arm and take off"
+            } else {
+                ", will not arm or take off"
+            }
         );
     }
     let stop = f.run();

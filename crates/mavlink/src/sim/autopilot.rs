@@ -7,8 +7,8 @@
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavModeFlag, MavResult, PositionTargetTypemask,
-    COMMAND_ACK_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MavCmd, MavFrame, MavMessage, MavModeFlag, MavResult, PositionTargetTypemask, COMMAND_ACK_DATA,
+    SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use crate::frames::{ned_to_enu, yaw_ned_to_enu};
@@ -65,6 +65,8 @@ impl Mode {
 pub struct OffboardSetpoint {
     /// Time it arrived, s (autopilot clock).
     pub t_s: f64,
+    /// The sender's stamp (`time_boot_ms`), s.
+    pub stamp_s: f64,
     /// Velocity, m/s, if given.
     pub vel_mps: Option<DVec3>,
     /// Position, m, if given.
@@ -172,8 +174,11 @@ impl Autopilot {
 
     fn set_mode(&mut self, mode: Mode, pos_m: DVec3, yaw_rad: f64, why: &str) {
         if mode != self.mode {
-            self.events
-                .push(format!("mode {} -> {} ({why})", self.mode.name(), mode.name()));
+            self.events.push(format!(
+                "mode {} -> {} ({why})",
+                self.mode.name(),
+                mode.name()
+            ));
             self.changed = true;
         }
         if matches!(mode, Mode::Hold | Mode::Posctl | Mode::Takeoff(_)) {
@@ -184,12 +189,18 @@ impl Autopilot {
     }
 
     fn offboard_signal(&self, t_s: f64) -> bool {
-        self.setpoint
-            .is_some_and(|s| t_s - s.t_s <= self.of_loss_s)
+        self.setpoint.is_some_and(|s| t_s - s.t_s <= self.of_loss_s)
     }
 
     /// Handles a mode change request (PX4 main and sub mode); the result to ACK.
-    fn request_mode(&mut self, main: u8, sub: u8, t_s: f64, pos_m: DVec3, yaw_rad: f64) -> MavResult {
+    fn request_mode(
+        &mut self,
+        main: u8,
+        sub: u8,
+        t_s: f64,
+        pos_m: DVec3,
+        yaw_rad: f64,
+    ) -> MavResult {
         match (main, sub) {
             (PX4_MAIN_OFFBOARD, _) => {
                 if self.offboard_signal(t_s) {
@@ -283,7 +294,12 @@ impl Autopilot {
                     } else {
                         self.ground_z_m + TAKEOFF_ALT_M
                     };
-                    self.set_mode(Mode::Takeoff(z.max(pos_m.z)), pos_m, yaw_rad, "takeoff command");
+                    self.set_mode(
+                        Mode::Takeoff(z.max(pos_m.z)),
+                        pos_m,
+                        yaw_rad,
+                        "takeoff command",
+                    );
                     MavResult::MAV_RESULT_ACCEPTED
                 }
             }
@@ -330,7 +346,11 @@ impl Autopilot {
         }
     }
 
-    fn parse_setpoint(&self, m: &SET_POSITION_TARGET_LOCAL_NED_DATA, t_s: f64) -> Option<OffboardSetpoint> {
+    fn parse_setpoint(
+        &self,
+        m: &SET_POSITION_TARGET_LOCAL_NED_DATA,
+        t_s: f64,
+    ) -> Option<OffboardSetpoint> {
         if m.target_system != 0 && m.target_system != self.system_id {
             return None;
         }
@@ -349,7 +369,11 @@ impl Autopilot {
             T::POSITION_TARGET_TYPEMASK_VY_IGNORE,
             T::POSITION_TARGET_TYPEMASK_VZ_IGNORE,
         ) {
-            Some(ned_to_enu([f64::from(m.vx), f64::from(m.vy), f64::from(m.vz)]))
+            Some(ned_to_enu([
+                f64::from(m.vx),
+                f64::from(m.vy),
+                f64::from(m.vz),
+            ]))
         } else if all(
             T::POSITION_TARGET_TYPEMASK_VX_IGNORE,
             T::POSITION_TARGET_TYPEMASK_VY_IGNORE,
@@ -384,6 +408,7 @@ impl Autopilot {
             && (mask.contains(T::POSITION_TARGET_TYPEMASK_YAW_IGNORE) || m.yaw.is_finite());
         finite.then_some(OffboardSetpoint {
             t_s,
+            stamp_s: f64::from(m.time_boot_ms) * 1e-3,
             vel_mps: vel,
             pos_m: pos,
             yaw_rad: yaw,

@@ -29,7 +29,9 @@ use escapefield_sim::log::{LogRow, RunLog};
 use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
-use mavlink::dialects::ardupilotmega::{MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType};
+use mavlink::dialects::ardupilotmega::{
+    MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
+};
 
 use crate::codec::{DecodeCounters, Decoder, Encoder, Msg};
 use crate::geodetic::{LatLonAlt, LocalOrigin};
@@ -84,6 +86,13 @@ pub struct SimArgs {
     /// Simulated duration after arming, s (default: the scenario's `duration_s`).
     #[arg(long, value_name = "S")]
     pub duration_s: Option<f64>,
+    /// Lockstep with the companion: in OFFBOARD, before each physics step
+    /// wait (up to 0.5 s of wall clock) until the setpoint of the latest
+    /// control tick has come, as if the companion took no time. The
+    /// companion must stamp its setpoints with the `time_boot_ms` of the
+    /// state it planned on (`fly` does). Makes runs repeatable on a loaded machine.
+    #[arg(long)]
+    pub lockstep: bool,
     /// Print only the summary.
     #[arg(long)]
     pub quiet: bool,
@@ -122,6 +131,11 @@ pub struct SimOutcome {
     /// Wall time of the whole run, s.
     pub wall_s: f64,
 }
+
+/// Lockstep waits at most this long (wall clock) for a setpoint, then runs on.
+const LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(500);
+/// Lockstep polls the link in slices of this length.
+const POLL_SLICE: Duration = Duration::from_micros(500);
 
 /// Frames are packed into datagrams of at most this many bytes.
 const DATAGRAM_BYTES: usize = 1400;
@@ -179,7 +193,9 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         ("--wait-arm-s", args.wait_arm_s),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(SimFaceError::Setting(format!("{name} must be positive, got {v}")));
+            return Err(SimFaceError::Setting(format!(
+                "{name} must be positive, got {v}"
+            )));
         }
     }
     let mut link = Link::open(&args.mavlink)?;
@@ -238,6 +254,10 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
     }
 
     let mut boot_step: u64 = 0;
+    let mut paused = Duration::ZERO;
+    let mut last_state_s = 0.0f64;
+    let mut gave_up_at_stamp_s: Option<f64> = None;
+    let control_period_s = 1.0 / scenario.drone.control_rate_hz.max(1e-3);
     let mut start_boot_step: Option<u64> = None;
     let mut rows: Vec<LogRow> = Vec::with_capacity((total_steps / plan_every + 2) as usize);
     let mut events: Vec<(f64, String)> = Vec::new();
@@ -275,13 +295,25 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         // 1. What the autopilot sends at this time.
         if start_boot_step.is_some() {
             for r in sim.poll_reports() {
-                let t_ms = ((start_boot_step.unwrap_or(0) as f64 * PHYSICS_DT_S + r.t_fix_s) * 1000.0)
+                let t_ms = ((start_boot_step.unwrap_or(0) as f64 * PHYSICS_DT_S + r.t_fix_s)
+                    * 1000.0)
                     .round()
                     .max(0.0);
-                out.push(&mut link, &telemetry::follow_target(&origin, r.pos_m, t_ms as u64), true);
                 out.push(
                     &mut link,
-                    &telemetry::global_position_int(&origin, r.pos_m, DVec3::ZERO, None, 0.0, t_ms as u32),
+                    &telemetry::follow_target(&origin, r.pos_m, t_ms as u64),
+                    true,
+                );
+                out.push(
+                    &mut link,
+                    &telemetry::global_position_int(
+                        &origin,
+                        r.pos_m,
+                        DVec3::ZERO,
+                        None,
+                        0.0,
+                        t_ms as u32,
+                    ),
                     true,
                 );
             }
@@ -303,20 +335,36 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
                         ) {
                             out.push(&mut link, &m, false);
                         }
-                        out.push(&mut link, &sensors::obstacle_distance(&scan, q, boot_us), false);
+                        out.push(
+                            &mut link,
+                            &sensors::obstacle_distance(&scan, q, boot_us),
+                            false,
+                        );
                     }
                 }
             }
         }
         let local_step = start_boot_step.map_or(boot_step, |s| boot_step - s);
         if local_step % state_every == 0 {
+            last_state_s = boot_s;
             out.push(&mut link, &telemetry::attitude(&truth, boot_ms), false);
-            out.push(&mut link, &telemetry::local_position_ned(&truth, boot_ms), false);
+            out.push(
+                &mut link,
+                &telemetry::local_position_ned(&truth, boot_ms),
+                false,
+            );
         }
         if boot_step % every(10.0) == 0 {
             out.push(
                 &mut link,
-                &telemetry::global_position_int(&origin, truth.pos_m, truth.vel_mps, Some(yaw), start_m.z, boot_ms),
+                &telemetry::global_position_int(
+                    &origin,
+                    truth.pos_m,
+                    truth.vel_mps,
+                    Some(yaw),
+                    start_m.z,
+                    boot_ms,
+                ),
                 false,
             );
         }
@@ -329,62 +377,137 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
             };
             out.push(
                 &mut link,
-                &telemetry::heartbeat(MavType::MAV_TYPE_QUADROTOR, MavAutopilot::MAV_AUTOPILOT_PX4, ap.base_mode(), ap.mode.custom_mode(), status),
+                &telemetry::heartbeat(
+                    MavType::MAV_TYPE_QUADROTOR,
+                    MavAutopilot::MAV_AUTOPILOT_PX4,
+                    ap.base_mode(),
+                    ap.mode.custom_mode(),
+                    status,
+                ),
                 false,
             );
         }
         if boot_step % every(1.0) == 0 {
             out.push(
                 &mut link,
-                &telemetry::heartbeat(MavType::MAV_TYPE_GROUND_ROVER, MavAutopilot::MAV_AUTOPILOT_INVALID, MavModeFlag::empty(), 0, MavState::MAV_STATE_ACTIVE),
+                &telemetry::heartbeat(
+                    MavType::MAV_TYPE_GROUND_ROVER,
+                    MavAutopilot::MAV_AUTOPILOT_INVALID,
+                    MavModeFlag::empty(),
+                    0,
+                    MavState::MAV_STATE_ACTIVE,
+                ),
                 true,
             );
-            out.push(&mut link, &telemetry::extended_sys_state(ap.landed(truth.pos_m)), false);
+            out.push(
+                &mut link,
+                &telemetry::extended_sys_state(ap.landed(truth.pos_m)),
+                false,
+            );
             out.push(&mut link, &telemetry::sys_status(), false);
         }
         if boot_step % every(0.5) == 0 {
-            out.push(&mut link, &telemetry::gps_global_origin(&origin, boot_us), false);
-            out.push(&mut link, &telemetry::home_position(&origin, start_m, boot_us), false);
+            out.push(
+                &mut link,
+                &telemetry::gps_global_origin(&origin, boot_us),
+                false,
+            );
+            out.push(
+                &mut link,
+                &telemetry::home_position(&origin, start_m, boot_us),
+                false,
+            );
         }
         out.flush(&mut link);
 
         // 2. What comes in until the wall time of the next step.
-        let deadline = wall0 + Duration::from_secs_f64((boot_step + 1) as f64 * PHYSICS_DT_S / speed);
+        let deadline =
+            wall0 + paused + Duration::from_secs_f64((boot_step + 1) as f64 * PHYSICS_DT_S / speed);
         let was_armed = ap.armed;
+        let wait_started = Instant::now();
         loop {
             let now = Instant::now();
-            let timeout = deadline.saturating_duration_since(now);
+            // Lockstep: in OFFBOARD, wait for the companion's setpoint of the
+            // latest control tick (stamped within one control period).
+            let behind_companion = args.lockstep
+                && start_boot_step.is_some()
+                && ap.armed
+                && ap.mode == autopilot::Mode::Offboard
+                && ap.setpoint.is_some_and(|sp| {
+                    sp.stamp_s <= last_state_s - control_period_s + 1e-6
+                        && gave_up_at_stamp_s.is_none_or(|g| sp.stamp_s > g)
+                });
+            if behind_companion && now.duration_since(wait_started) >= LOCKSTEP_TIMEOUT {
+                // The companion does not answer: run free until its next setpoint.
+                gave_up_at_stamp_s = ap.setpoint.map(|sp| sp.stamp_s);
+                let e = "lockstep: no setpoint within 0.5 s (wall clock); running free until the next one".to_string();
+                if !quiet {
+                    eprintln!("[sim t={boot_s:.3} s] {e}");
+                }
+                events.push((boot_s, e));
+                continue;
+            }
+            let timeout = if behind_companion {
+                POLL_SLICE
+            } else {
+                deadline.saturating_duration_since(now)
+            };
             let datagram = link.is_datagram();
             let bytes = link.recv(timeout).to_vec();
             if bytes.is_empty() {
-                if Instant::now() >= deadline {
+                if Instant::now() >= deadline && !behind_companion {
                     break;
                 }
                 continue;
             }
             for f in decoder.decode(&bytes, datagram) {
-                if f.system_id == args.system_id || f.system_id == args.gme_system_id {
+                let own = f.component_id == COMP_ID_AUTOPILOT
+                    && (f.system_id == args.system_id || f.system_id == args.gme_system_id);
+                if own {
                     continue;
                 }
                 if let MavMessage::HEARTBEAT(_) = &f.msg {
                     if !peers.contains(&(f.system_id, f.component_id)) {
                         peers.push((f.system_id, f.component_id));
-                        let e = format!("peer system {} component {} connected", f.system_id, f.component_id);
+                        let e = format!(
+                            "peer system {} component {} connected",
+                            f.system_id, f.component_id
+                        );
                         if !quiet {
                             eprintln!("[sim t={boot_s:.3} s] {e}");
                         }
                         events.push((boot_s, e));
                     }
                 }
-                handle(&mut ap, &f.msg, (f.system_id, f.component_id), boot_s, &sim, origin.origin().alt_m, &origin, start_m, &mut |m| {
-                    out.push(&mut link, m, false);
-                });
+                handle(
+                    &mut ap,
+                    &f.msg,
+                    (f.system_id, f.component_id),
+                    boot_s,
+                    &sim,
+                    origin.origin().alt_m,
+                    &origin,
+                    start_m,
+                    &mut |m| {
+                        out.push(&mut link, m, false);
+                    },
+                );
             }
             if ap.changed {
-                let status = if ap.armed { MavState::MAV_STATE_ACTIVE } else { MavState::MAV_STATE_STANDBY };
+                let status = if ap.armed {
+                    MavState::MAV_STATE_ACTIVE
+                } else {
+                    MavState::MAV_STATE_STANDBY
+                };
                 out.push(
                     &mut link,
-                    &telemetry::heartbeat(MavType::MAV_TYPE_QUADROTOR, MavAutopilot::MAV_AUTOPILOT_PX4, ap.base_mode(), ap.mode.custom_mode(), status),
+                    &telemetry::heartbeat(
+                        MavType::MAV_TYPE_QUADROTOR,
+                        MavAutopilot::MAV_AUTOPILOT_PX4,
+                        ap.base_mode(),
+                        ap.mode.custom_mode(),
+                        status,
+                    ),
                     false,
                 );
                 ap.changed = false;
@@ -395,15 +518,27 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
             if !quiet {
                 eprintln!("[sim t={boot_s:.3} s] {e}");
             }
-            out.push(&mut link, &telemetry::statustext(MavSeverity::MAV_SEVERITY_INFO, &e), false);
+            out.push(
+                &mut link,
+                &telemetry::statustext(MavSeverity::MAV_SEVERITY_INFO, &e),
+                false,
+            );
             events.push((boot_s, e));
+        }
+        let waited = wait_started.elapsed();
+        let planned = deadline.saturating_duration_since(wait_started);
+        if waited > planned + Duration::from_millis(1) && args.lockstep {
+            paused += waited - planned;
         }
         out.flush(&mut link);
         if start_boot_step.is_none() {
             if ap.armed && !was_armed {
                 // The scenario starts now: its t = 0 is this boot time.
                 start_boot_step = Some(boot_step);
-                let e = format!("scenario `{}` starts (t = 0) at boot time {boot_s:.3} s", scenario.name);
+                let e = format!(
+                    "scenario `{}` starts (t = 0) at boot time {boot_s:.3} s",
+                    scenario.name
+                );
                 if !quiet {
                     eprintln!("[sim t={boot_s:.3} s] {e}");
                 }
@@ -435,7 +570,11 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
                 if !quiet {
                     eprintln!("[sim t={boot_s:.3} s] {e}");
                 }
-                out.push(&mut link, &telemetry::statustext(MavSeverity::MAV_SEVERITY_EMERGENCY, &e), false);
+                out.push(
+                    &mut link,
+                    &telemetry::statustext(MavSeverity::MAV_SEVERITY_EMERGENCY, &e),
+                    false,
+                );
                 out.flush(&mut link);
                 events.push((boot_s, e));
             }
@@ -487,7 +626,10 @@ fn handle(
                 49 => send(&telemetry::gps_global_origin(origin, t_us)),
                 242 => send(&telemetry::home_position(origin, home_m, t_us)),
                 148 => send(&telemetry::autopilot_version()),
-                245 => send(&telemetry::extended_sys_state(ap_landed(truth.pos_m, home_m))),
+                245 => send(&telemetry::extended_sys_state(ap_landed(
+                    truth.pos_m,
+                    home_m,
+                ))),
                 _ => {}
             }
         }
@@ -497,14 +639,20 @@ fn handle(
             ap.setpoint(m, t_s);
         }
         MavMessage::COMMAND_LONG(m) if m.target_system == 0 || m.target_system == ap.system_id => {
-            let p = [m.param1, m.param2, m.param3, m.param4, m.param5, m.param6, m.param7];
-            let (ack, request) = ap.command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m);
+            let p = [
+                m.param1, m.param2, m.param3, m.param4, m.param5, m.param6, m.param7,
+            ];
+            let (ack, request) =
+                ap.command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m);
             send(&ack);
             reply_to(request, send);
         }
         MavMessage::COMMAND_INT(m) if m.target_system == 0 || m.target_system == ap.system_id => {
-            let p = [m.param1, m.param2, m.param3, m.param4, m.x as f32, m.y as f32, m.z];
-            let (ack, request) = ap.command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m);
+            let p = [
+                m.param1, m.param2, m.param3, m.param4, m.x as f32, m.y as f32, m.z,
+            ];
+            let (ack, request) =
+                ap.command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m);
             send(&ack);
             reply_to(request, send);
         }

@@ -226,7 +226,11 @@ pub fn thin_scan(scan: &LidarScan, world_from_body: DQuat, t: &Thinning) -> Vec<
 /// point each, all with the scan's `time_boot_ms`); an empty scan sends one
 /// marker point at the origin, which lies below `min_distance`, so that the
 /// receiver knows the scan happened and saw nothing.
-pub fn obstacle_distance_3d(points_body_m: &[DVec3], max_range_m: f64, time_boot_ms: u32) -> Vec<MavMessage> {
+pub fn obstacle_distance_3d(
+    points_body_m: &[DVec3],
+    max_range_m: f64,
+    time_boot_ms: u32,
+) -> Vec<MavMessage> {
     let one = |p: DVec3| {
         let frd = flu_to_frd(p);
         MavMessage::OBSTACLE_DISTANCE_3D(OBSTACLE_DISTANCE_3D_DATA {

@@ -75,7 +75,11 @@ pub fn global_position_int(
     let g = origin.to_geodetic(pos_m);
     let (lat, lon) = g.lat_lon_e7();
     let v = enu_to_ned(vel_mps);
-    let cms = |x: f64| (x * 100.0).round().clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16;
+    let cms = |x: f64| {
+        (x * 100.0)
+            .round()
+            .clamp(f64::from(i16::MIN), f64::from(i16::MAX)) as i16
+    };
     let hdg = yaw_rad.map_or(u16::MAX, |y| {
         (yaw_enu_to_ned(y).to_degrees().rem_euclid(360.0) * 100.0).round() as u16 % 36000
     });

@@ -63,6 +63,8 @@ struct Single {
 ///   (z = 0), so that the drone cannot pass beneath; `alpha_rad` =
 ///   `atan2(offset, along distance to the edge point)`, where of the points
 ///   on the edge the one nearest to the drone counts;
+/// - `seen_edges`: the same where known; where cut, the largest offset seen
+///   (a lower bound of the extent); under infinite as above;
 /// - `vel_mps`: the member's velocity (of a group: the fastest member's).
 ///
 /// Obstacles without points or with a non-finite description are left out;
@@ -336,7 +338,8 @@ fn group_view(
             vel_mps = v;
         }
     }
-    let side_edge = |side: usize| -> Edge {
+    // (the edge, the edge as far as seen)
+    let side_edge = |side: usize| -> (Edge, Edge) {
         let mut best = singles[members[0]].1.edges[side];
         for &k in members {
             let e = singles[k].1.edges[side];
@@ -344,22 +347,30 @@ fn group_view(
                 best = e;
             }
         }
-        let offset_m = if best.cut {
-            f64::INFINITY
-        } else {
-            best.offset_m
+        let seen = Edge {
+            offset_m: best.offset_m,
+            alpha_rad: best.offset_m.atan2(best.along_m),
         };
-        Edge {
-            offset_m,
-            alpha_rad: offset_m.atan2(best.along_m),
+        if best.cut {
+            let edge = Edge {
+                offset_m: f64::INFINITY,
+                alpha_rad: f64::INFINITY.atan2(best.along_m),
+            };
+            (edge, seen)
+        } else {
+            (seen, seen)
         }
     };
-    let mut under = side_edge(3);
+    let (left, seen_left) = side_edge(0);
+    let (right, seen_right) = side_edge(1);
+    let (over, seen_over) = side_edge(2);
+    let (mut under, mut seen_under) = side_edge(3);
     if lo_z < 2.0 * w {
         under = Edge {
             offset_m: f64::INFINITY,
             alpha_rad: FRAC_PI_2,
         };
+        seen_under = under;
     }
     let rel = frame.to_frame(nearest.nearest_m - drone_m);
     let lateral = (rel.y * rel.y + rel.z * rel.z).sqrt();
@@ -377,10 +388,16 @@ fn group_view(
         beta1_rad,
         a_m,
         edges: SideEdges {
-            left: side_edge(0),
-            right: side_edge(1),
-            over: side_edge(2),
+            left,
+            right,
+            over,
             under,
+        },
+        seen_edges: SideEdges {
+            left: seen_left,
+            right: seen_right,
+            over: seen_over,
+            under: seen_under,
         },
         vel_mps,
     }

@@ -45,6 +45,11 @@ pub struct ObstacleView {
     pub a_m: f64,
     /// Far edges on each side.
     pub edges: SideEdges,
+    /// The far edges as far as the sensor has seen them: equal to `edges` where
+    /// an extent is known; where it is cut (`edges` infinite), the largest offset
+    /// seen so far, a lower bound of the extent. Infinite where no side can be
+    /// taken at all (under a view that comes near the ground).
+    pub seen_edges: SideEdges,
     /// Velocity of the obstacle (or the group's fastest member), m/s.
     pub vel_mps: DVec3,
 }

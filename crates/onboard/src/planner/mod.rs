@@ -137,6 +137,8 @@ pub trait Planner: Send {
 
 pub mod apf;
 mod attraction;
+pub mod bendyruler;
+pub mod cp;
 pub mod dapf;
 pub mod escape;
 mod follow;
@@ -151,6 +153,8 @@ mod yaw;
 
 pub use apf::{ApfParams, ApfPlanner};
 pub use attraction::{attraction, exp_sat, split_sign_term, AttractionGains, Gates};
+pub use bendyruler::{BendyRulerParams, BendyRulerPlanner};
+pub use cp::{CpParams, CpPlanner};
 pub use dapf::{DapfParams, DapfPlanner};
 pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
 pub use follow::{FollowLaw, FollowParams, FollowPlanner};

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Deserializer};
 
 use super::apf::{ApfParams, ApfPlanner};
+use super::bendyruler::{BendyRulerParams, BendyRulerPlanner};
+use super::cp::{CpParams, CpPlanner};
 use super::dapf::{DapfParams, DapfPlanner};
 use super::escape::{EscapeParams, EscapePlanner};
 use super::follow::{FollowParams, FollowPlanner};
@@ -29,6 +31,10 @@ pub enum PlannerKind {
     Dapf,
     /// Khatib's general artificial potential field.
     Apf,
+    /// An ArduPilot BendyRuler-style bearing prober.
+    BendyRuler,
+    /// A PX4 Collision-Prevention-style velocity limiter.
+    Cp,
 }
 
 impl PlannerKind {
@@ -38,6 +44,8 @@ impl PlannerKind {
         PlannerKind::Follow,
         PlannerKind::Dapf,
         PlannerKind::Apf,
+        PlannerKind::BendyRuler,
+        PlannerKind::Cp,
     ];
 
     /// The name the command line and the scenario's `[planner.NAME]` table use.
@@ -47,6 +55,8 @@ impl PlannerKind {
             PlannerKind::Follow => "follow",
             PlannerKind::Dapf => "dapf",
             PlannerKind::Apf => "apf",
+            PlannerKind::BendyRuler => "bendyruler",
+            PlannerKind::Cp => "cp",
         }
     }
 
@@ -61,6 +71,12 @@ impl PlannerKind {
                 "D-APF (the paper's ref. [20]): exponential attraction and repulsion, climbs over obstacles ahead"
             }
             PlannerKind::Apf => "general APF (Khatib 1986): linear attraction, 1/rho repulsion within rho0",
+            PlannerKind::BendyRuler => {
+                "ArduPilot BendyRuler-style: probes bearings left and right over a lookahead, keeps the first clear one"
+            }
+            PlannerKind::Cp => {
+                "PX4 Collision-Prevention-style: caps the velocity toward obstacles, never routes around"
+            }
         }
     }
 
@@ -125,6 +141,14 @@ pub fn build_planner<'de, D: Deserializer<'de>>(
         PlannerKind::Apf => {
             let p: ApfParams = params(overrides)?;
             Ok(Box::new(ApfPlanner::new(ctx, p)))
+        }
+        PlannerKind::BendyRuler => {
+            let p: BendyRulerParams = params(overrides)?;
+            Ok(Box::new(BendyRulerPlanner::new(ctx, p)))
+        }
+        PlannerKind::Cp => {
+            let p: CpParams = params(overrides)?;
+            Ok(Box::new(CpPlanner::new(ctx, p)))
         }
     }
 }

@@ -15,9 +15,10 @@ mod timing;
 
 pub use cases::{abeam_mps, head_on_mps, sideways_mps};
 pub use side::{
-    choose_side, edge_of, is_horizontal, side_dir, side_option, side_speed, SideOption,
+    choose_side, choose_side_seen, edge_of, is_horizontal, side_dir, side_option, side_speed,
+    SideChoice, SideOption,
 };
-pub use timing::{side_step_time_s, speed_cap_mps, stop_speed_mps};
+pub use timing::{side_step_time_s, speed_cap_mps, stop_speed_mps, urgent_speed_mps};
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -80,8 +81,18 @@ pub struct EscapeParams {
     pub brake_accel_fraction: f64,
     /// Reaction time the braking cap allows for (vehicle and setpoint lag), s.
     pub brake_lag_s: f64,
+    /// A vehicle faster along the travel axis than the braking cap gets a setpoint
+    /// this many times its excess below the cap, dimensionless.
+    pub brake_excess_gain: f64,
     /// How long an escape is remembered while its obstacle is out of sight, s.
     pub forget_after_s: f64,
+    /// The longest a due head-on escape waits for a far edge still unknown
+    /// (cut by the sensor's range or field of view) that might give a quicker
+    /// side than the best known one, braking meanwhile, s.
+    pub decide_within_s: f64,
+    /// A horizontal side-step whose time left before the face is too short at V_m
+    /// goes as fast as it needs, up to this many times V_m (1 = never faster than V_m).
+    pub urgent_speed_factor: f64,
 }
 
 impl Default for EscapeParams {
@@ -103,7 +114,10 @@ impl Default for EscapeParams {
             braking: true,
             brake_accel_fraction: 0.6,
             brake_lag_s: 0.5,
+            brake_excess_gain: 2.0,
             forget_after_s: 1.0,
+            decide_within_s: 1.0,
+            urgent_speed_factor: 2.0,
         }
     }
 }
@@ -117,6 +131,21 @@ struct ActiveEscape {
     side: Side,
     /// When the obstacle was last seen, s.
     last_seen_t_s: f64,
+    /// A point of the goal line (world, m): the farthest toward the side that
+    /// a known far edge has put it so far; `None` until an edge is known.
+    goal_point_m: Option<DVec3>,
+}
+
+/// A view whose side-step is due while a side that might be quicker than the
+/// best known one has a far edge not yet known.
+#[derive(Debug, Clone, PartialEq)]
+struct Waiting {
+    /// Member track ids of the view.
+    members: Vec<u64>,
+    /// When the wait began, s.
+    since_t_s: f64,
+    /// When the view was last waited for, s.
+    last_t_s: f64,
 }
 
 /// An obstacle view with what the law needs of it this cycle.
@@ -215,6 +244,7 @@ fn overlaps(a: &[u64], b: &[u64]) -> bool {
 pub struct EscapeLaw {
     params: EscapeParams,
     active: Option<ActiveEscape>,
+    waiting: Vec<Waiting>,
 }
 
 impl EscapeLaw {
@@ -223,12 +253,38 @@ impl EscapeLaw {
         EscapeLaw {
             params,
             active: None,
+            waiting: Vec::new(),
         }
     }
 
     /// The side of the escape in force, if any.
     pub fn active_side(&self) -> Option<Side> {
         self.active.as_ref().map(|a| a.side)
+    }
+
+    /// Whether a wait for the unknown edges of the view of `members` has lasted
+    /// `decide_within_s`; starts (or goes on with) the wait if not.
+    fn wait_over(&mut self, t_s: f64, members: &[u64]) -> bool {
+        let limit = self.params.decide_within_s;
+        match self
+            .waiting
+            .iter_mut()
+            .find(|w| overlaps(&w.members, members))
+        {
+            Some(w) => {
+                w.last_t_s = t_s;
+                w.members = members.to_vec();
+                !below(t_s - w.since_t_s, limit)
+            }
+            None => {
+                self.waiting.push(Waiting {
+                    members: members.to_vec(),
+                    since_t_s: t_s,
+                    last_t_s: t_s,
+                });
+                !below(0.0, limit)
+            }
+        }
     }
 
     /// Keeps or releases the escape in force; returns the index of its view in `seen`.
@@ -265,6 +321,7 @@ impl Law for EscapeLaw {
 
     fn reset(&mut self) {
         self.active = None;
+        self.waiting.clear();
     }
 
     fn step(
@@ -293,12 +350,20 @@ impl Law for EscapeLaw {
         let active_t = active_idx.map_or(f64::INFINITY, |i| seen[i].time_to_reach_s(r));
         let mut due: Option<(usize, Side, f64)> = None;
         let mut no_side_stop: Vec<usize> = Vec::new();
+        let t_now = input.t_s;
         for (i, s) in seen.iter().enumerate() {
             if Some(i) == active_idx || !s.ahead_in_corridor() || !positive(s.closing_par_mps) {
                 continue;
             }
             let t_reach = s.time_to_reach_s(r);
-            let Some(opt) = choose_side(&s.view.edges, pos.z, lim, p.goal_margin_m) else {
+            let choice = choose_side_seen(
+                &s.view.edges,
+                &s.view.seen_edges,
+                pos.z,
+                lim,
+                p.goal_margin_m,
+            );
+            let Some(opt) = choice.best else {
                 no_side_stop.push(i);
                 continue;
             };
@@ -309,15 +374,28 @@ impl Law for EscapeLaw {
                         && s.view.d1_m <= opt.dist_m * s.closing_par_mps / lim.sideways_speed_mps
                 }
             };
-            if is_due && t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
+            if !is_due {
+                continue;
+            }
+            if !choice.is_decided() && !self.wait_over(t_now, &s.view.members) {
+                // A side still unknown may be quicker: wait for it, braking meanwhile.
+                no_side_stop.push(i);
+                continue;
+            }
+            if t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
                 due = Some((i, opt.side, t_reach));
             }
         }
+        self.waiting
+            .retain(|w| below(t_now - w.last_t_s, p.forget_after_s));
         if let Some((i, side, _)) = due {
+            self.waiting
+                .retain(|w| !overlaps(&w.members, &seen[i].view.members));
             self.active = Some(ActiveEscape {
                 members: seen[i].view.members.clone(),
                 side,
                 last_seen_t_s: input.t_s,
+                goal_point_m: None,
             });
             active_idx = Some(i);
         }
@@ -337,13 +415,46 @@ impl Law for EscapeLaw {
         };
         let decel = p.brake_accel_fraction * lim.max_accel_mps2;
 
-        if let (Some(i), Some(act)) = (active_idx, self.active.as_ref()) {
+        if let (Some(i), Some(act)) = (active_idx, self.active.as_mut()) {
             let s = &seen[i];
             let side = act.side;
-            let remaining = edge_of(&s.view.edges, side)
-                .map_or(f64::NAN, |e| e.offset_m + reach + p.goal_margin_m);
-            let (speed, accel) = side_speed(lim, side);
             let dir = side_dir(&frame, side);
+            // The goal line lies beyond the far edge on the side; where the edge is
+            // known it is measured anew each cycle (the lidar's estimate improves as
+            // the drone closes in), and it never moves back toward the obstacle
+            // (fragments of a surface seen up close may give a shorter extent).
+            if let Some(e) = edge_of(&s.view.edges, side).filter(|e| e.offset_m.is_finite()) {
+                let new = pos + dir * (e.offset_m + reach + p.goal_margin_m);
+                let farther = act
+                    .goal_point_m
+                    .is_none_or(|g| (new - pos).dot(dir) > (g - pos).dot(dir));
+                if farther {
+                    act.goal_point_m = Some(new);
+                }
+            }
+            let remaining = act
+                .goal_point_m
+                .map_or(f64::INFINITY, |g| (g - pos).dot(dir));
+            let (v_s, accel) = side_speed(lim, side);
+            let to_clear = remaining - p.goal_margin_m - 0.25 * d0;
+            // Time until the sphere comes within d0 of the face.
+            let t_room = if s.ahead_in_corridor() && positive(s.closing_par_mps) {
+                (s.view.a_m - r - d0) / s.closing_par_mps
+            } else {
+                f64::INFINITY
+            };
+            let speed = if is_horizontal(side) {
+                urgent_speed_mps(
+                    to_clear,
+                    vel.dot(dir),
+                    accel,
+                    t_room - p.brake_lag_s,
+                    v_s,
+                    (p.urgent_speed_factor * v_s).min(lim.max_speed_mps),
+                )
+            } else {
+                v_s
+            };
             // L as it will be once the present sideways speed has carried the drone
             // on for the reaction time (or until the face, if that comes first): the
             // force winds down before the goal line, not after it, but never so early
@@ -361,7 +472,6 @@ impl Law for EscapeLaw {
             // Braking cap: the side-step (to within a quarter of d0 of the goal line) must
             // finish before the drone's sphere comes within d0 of the face, or the drone
             // must be able to stop there.
-            let to_clear = remaining - p.goal_margin_m - 0.25 * d0;
             if p.braking && s.ahead_in_corridor() && to_clear > 0.0 {
                 let t_side = side_step_time_s(to_clear, vel.dot(dir), speed, accel) + p.brake_lag_s;
                 let room = s.view.a_m - r - d0;
@@ -439,7 +549,12 @@ impl Law for EscapeLaw {
         // The braking cap along the travel axis.
         let mut braking = false;
         if cap_mps.is_finite() {
-            let limit = cap_obstacle_par_mps + cap_mps.max(0.0);
+            // The cap is on the vehicle's speed: a vehicle above it (its velocity lags
+            // its setpoint) is given a setpoint below the cap by `brake_excess_gain`
+            // times its excess, so that it comes down to the cap, not just its setpoint.
+            let cap_speed = cap_obstacle_par_mps + cap_mps.max(0.0);
+            let excess = (vel.dot(frame.e_par) - cap_speed).max(0.0);
+            let limit = cap_speed - p.brake_excess_gain * excess;
             let along = vel_cmd.dot(frame.e_par);
             if along > limit {
                 vel_cmd -= frame.e_par * (along - limit);

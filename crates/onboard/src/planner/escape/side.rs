@@ -129,3 +129,70 @@ pub fn choose_side(
     }
     best
 }
+
+/// What the side choice knows of one view whose far edges may be partly unknown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideChoice {
+    /// The side that clears soonest among those whose far edge is known.
+    pub best: Option<SideOption>,
+    /// The smallest side-step time any side whose far edge is still unknown
+    /// could have (from the extent seen so far, a lower bound), s; infinite
+    /// when every possible side is known.
+    pub unknown_lower_bound_s: f64,
+}
+
+impl SideChoice {
+    /// Whether the best known side is sure to clear soonest: no side still
+    /// unknown could be quicker (a tie goes to the known side).
+    pub fn is_decided(&self) -> bool {
+        self.best
+            .is_some_and(|b| b.time_s <= self.unknown_lower_bound_s)
+    }
+}
+
+/// [`choose_side`] over the known far edges `edges`, and the lower bound of the
+/// side-step time over the sides whose edge is unknown (infinite in `edges`),
+/// computed from `seen` (the extents seen so far; see
+/// [`crate::perception::ObstacleView::seen_edges`]). A side whose seen extent
+/// already puts its goal outside the altitude band is impossible, not unknown.
+///
+/// ```
+/// use escapefield_onboard::perception::{Edge, SideEdges};
+/// use escapefield_onboard::planner::escape::choose_side_seen;
+/// use escapefield_onboard::planner::Side;
+/// use escapefield_onboard::types::VehicleLimits;
+/// let e = |o: f64| Edge { offset_m: o, alpha_rad: 0.0 };
+/// let inf = f64::INFINITY;
+/// // The lying cylinder at first sight: its right end known 11 m off, its top
+/// // cut by the range at 2 m above the drone, its left end cut at 8 m.
+/// let edges = SideEdges { left: e(inf), right: e(11.0), over: e(inf), under: e(inf) };
+/// let seen = SideEdges { left: e(8.0), right: e(11.0), over: e(2.0), under: e(inf) };
+/// let c = choose_side_seen(&edges, &seen, 10.0, &VehicleLimits::default(), 0.1);
+/// assert_eq!(c.best.unwrap().side, Side::Right);
+/// // Over could take (2 + 1.4) / 3 + 3 / 6 = 1.63 s, right takes 12.4 / 5 + 0.5 = 2.98 s.
+/// assert!((c.unknown_lower_bound_s - (3.4 / 3.0 + 0.5)).abs() < 1e-9);
+/// assert!(!c.is_decided());
+/// ```
+pub fn choose_side_seen(
+    edges: &SideEdges,
+    seen: &SideEdges,
+    drone_z_m: f64,
+    limits: &VehicleLimits,
+    goal_margin_m: f64,
+) -> SideChoice {
+    let best = choose_side(edges, drone_z_m, limits, goal_margin_m);
+    let mut lower = f64::INFINITY;
+    for side in [Side::Right, Side::Left, Side::Over, Side::Under] {
+        let known = edge_of(edges, side).is_some_and(|e| e.offset_m.is_finite());
+        if known {
+            continue;
+        }
+        if let Some(o) = side_option(seen, side, drone_z_m, limits, goal_margin_m) {
+            lower = lower.min(o.time_s);
+        }
+    }
+    SideChoice {
+        best,
+        unknown_lower_bound_s: lower,
+    }
+}

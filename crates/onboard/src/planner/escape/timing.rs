@@ -105,3 +105,69 @@ pub fn speed_cap_mps(
     let finish = if finish.is_nan() { 0.0 } else { finish };
     finish.max(stop_speed_mps(stop_dist_m, decel_mps2, lag_s))
 }
+
+/// The sideways speed a side-step of `dist_m` needs to finish within `time_s`,
+/// starting at `start_speed_mps` toward the side and accelerating at
+/// `accel_mps2`: never below `min_speed_mps` (V_m, the paper's speed), never
+/// above `max_speed_mps`, m/s.
+///
+/// It is the smallest V with [`side_step_time_s`]`(dist, u, V, a) <= time_s`:
+/// `V = a (t + u/a - sqrt((t + u/a)^2 - 2 (L + u^2/(2a)) / a))`. When even a
+/// side-step that only accelerates cannot finish in time, it is the speed such
+/// a side-step reaches at the goal, `sqrt(u^2 + 2 a L)` (a higher one would
+/// not come sooner): the braking cap then makes up the difference.
+///
+/// ```
+/// use escapefield_onboard::planner::escape::{side_step_time_s, urgent_speed_mps};
+/// // 5.8 m in 3 s from standing at 8 m/s^2: V_m = 5 m/s does it (1.47 s).
+/// assert_eq!(urgent_speed_mps(5.8, 0.0, 8.0, 3.0, 5.0, 25.0), 5.0);
+/// // In 1.3 s it takes 6.5 m/s ...
+/// let v = urgent_speed_mps(5.8, 0.0, 8.0, 1.3, 5.0, 25.0);
+/// assert!((side_step_time_s(5.8, 0.0, v, 8.0) - 1.3).abs() < 1e-9);
+/// assert!((v - 6.480_816).abs() < 1e-6);
+/// // ... and no speed does it in 1.1 s: the one reached accelerating all the way, 9.6 m/s.
+/// let v = urgent_speed_mps(5.8, 0.0, 8.0, 1.1, 5.0, 25.0);
+/// assert!((v - (2.0f64 * 8.0 * 5.8).sqrt()).abs() < 1e-9);
+/// ```
+pub fn urgent_speed_mps(
+    dist_m: f64,
+    start_speed_mps: f64,
+    accel_mps2: f64,
+    time_s: f64,
+    min_speed_mps: f64,
+    max_speed_mps: f64,
+) -> f64 {
+    let v_min = if min_speed_mps.is_finite() {
+        min_speed_mps.max(0.0)
+    } else {
+        0.0
+    };
+    let v_max = if max_speed_mps.is_finite() {
+        max_speed_mps.max(v_min)
+    } else {
+        v_min
+    };
+    if !(dist_m > 0.0) || !dist_m.is_finite() || !positive(accel_mps2) || accel_mps2.is_infinite() {
+        return v_min;
+    }
+    let a = accel_mps2;
+    let u = if start_speed_mps.is_finite() {
+        start_speed_mps.clamp(0.0, v_max)
+    } else {
+        0.0
+    };
+    if side_step_time_s(dist_m, u, v_min, a) <= time_s {
+        return v_min;
+    }
+    // The speed an accelerate-only side-step reaches at the goal.
+    let v_reach = (u * u + 2.0 * a * dist_m).sqrt();
+    let t = if time_s.is_finite() { time_s } else { 0.0 };
+    let b = t + u / a;
+    let disc = b * b - 2.0 * (dist_m + u * u / (2.0 * a)) / a;
+    let v = if disc >= 0.0 && t > 0.0 {
+        (a * (b - disc.sqrt())).min(v_reach)
+    } else {
+        v_reach
+    };
+    v.clamp(v_min, v_max)
+}

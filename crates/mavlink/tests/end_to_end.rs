@@ -1,0 +1,162 @@
+//! End to end on loopback UDP: `sim --mavlink` and `fly` as two processes fly
+//! the paper's experiment-1 scene, and the outcome is that of
+//! `escapefield_sim::run` on the same scenario (no collision, the same side
+//! taken at every obstacle).
+
+mod common;
+
+use std::time::Duration;
+
+use escapefield_eval::compute_metrics;
+use escapefield_onboard::planner::PlannerKind;
+use serde_json::Value;
+
+use common::{free_udp_port, read, repo, scratch, spawn, wait_bounded};
+
+/// One MAVLink flight of exp1: returns (sim's metrics.json, fly's summary).
+fn fly_exp1(
+    name: &str,
+    sim_extra: &[&str],
+    fly_config: &str,
+) -> (Value, Value, std::path::PathBuf) {
+    let dir = scratch(name);
+    let scenario = repo().join("scenarios/paper/exp1-shapes.toml");
+    let cfg = dir.join("fly.toml");
+    std::fs::write(&cfg, fly_config).expect("write fly.toml");
+    let port = free_udp_port();
+    let fly_url = format!("udpin:127.0.0.1:{port}");
+    let sim_url = format!("udpout:127.0.0.1:{port}");
+    let fly_out = dir.join("fly");
+    let sim_out = dir.join("sim");
+    let mut fly = spawn(
+        &dir,
+        "fly",
+        &[
+            "fly",
+            "--connect",
+            &fly_url,
+            "--arm-and-takeoff",
+            "--wait-s",
+            "60",
+            "--config",
+            cfg.to_str().expect("utf-8 path"),
+            "--out",
+            fly_out.to_str().expect("utf-8 path"),
+        ],
+    );
+    std::thread::sleep(Duration::from_millis(200));
+    let mut args = vec![
+        "sim",
+        scenario.to_str().expect("utf-8 path"),
+        "--mavlink",
+        &sim_url,
+        "--out",
+        sim_out.to_str().expect("utf-8 path"),
+        "--wait-arm-s",
+        "60",
+    ];
+    args.extend_from_slice(sim_extra);
+    let mut sim = spawn(&dir, "sim", &args);
+    let st = wait_bounded(&mut sim, Duration::from_secs(120), "sim");
+    assert!(st.success(), "sim failed: {}", read(&dir, "sim.err"));
+    let st = wait_bounded(&mut fly, Duration::from_secs(30), "fly");
+    assert!(st.success(), "fly failed: {}", read(&dir, "fly.err"));
+    let metrics: Value =
+        serde_json::from_str(&read(&sim_out, "metrics.json")).expect("sim metrics.json");
+    let summary: Value =
+        serde_json::from_str(&read(&fly_out, "fly-summary.json")).expect("fly-summary.json");
+    (metrics, summary, dir)
+}
+
+/// The sides `escapefield_sim::run` takes on exp1, and whether it collided.
+fn reference() -> (bool, Vec<String>) {
+    let s = escapefield_scenario::load(&repo().join("scenarios/paper/exp1-shapes.toml"))
+        .expect("exp1 scenario");
+    let log = escapefield_sim::run(&s, PlannerKind::Escape).expect("run");
+    let m = compute_metrics(&log);
+    (
+        m.collided,
+        m.obstacles
+            .iter()
+            .map(|o| o.side.as_str().to_string())
+            .collect(),
+    )
+}
+
+fn sides(metrics: &Value) -> Vec<String> {
+    metrics["obstacles"]
+        .as_array()
+        .expect("obstacles array")
+        .iter()
+        .map(|o| o["side"].as_str().expect("side").to_string())
+        .collect()
+}
+
+/// The flight over MAVLink with the lidar sent unthinned and the simulator
+/// in lockstep: the planner sees what `run` gives it, a control period late
+/// at most, so the outcome is the same.
+#[test]
+fn exp1_over_udp_matches_run() {
+    let (collided_ref, sides_ref) = reference();
+    let (m, fly, dir) = fly_exp1(
+        "e2e-full",
+        &[
+            "--speed-factor",
+            "10",
+            "--lockstep",
+            "--points-azimuth-stride",
+            "1",
+            "--points-ring-stride",
+            "1",
+            "--points-per-second",
+            "0",
+        ],
+        "[obstacle_3d]\nazimuth_step_deg = 1.0\nelevation_deg = [-45.0, 45.0]\nelevation_step_deg = 3.0\n[failsafe]\nlink_lost_s = 1.0\n",
+    );
+    let sim_err = read(&dir, "sim.err");
+    assert_eq!(
+        m["collided"],
+        Value::Bool(false),
+        "collision over MAVLink:\n{sim_err}"
+    );
+    assert!(!collided_ref, "run itself collides on exp1");
+    assert_eq!(
+        m["duration_s"].as_f64(),
+        Some(50.0),
+        "the whole scenario was flown"
+    );
+    assert_eq!(sides(&m), sides_ref, "sides over MAVLink vs run");
+    // The setpoint stream: 20 Hz of autopilot time while engaged, none refused.
+    let rate = fly["setpoint_rate_hz"].as_f64().expect("rate");
+    assert!((19.5..=21.5).contains(&rate), "setpoint rate {rate} Hz");
+    assert_eq!(fly["malformed"].as_u64(), Some(0));
+    assert!(
+        fly["engaged_s"].as_f64().expect("engaged_s") >= 49.0,
+        "engaged for the whole flight: {fly}"
+    );
+    assert!(
+        fly["stop_reason"]
+            .as_str()
+            .expect("stop")
+            .contains("link lost"),
+        "fly stops when the simulator ends: {}",
+        fly["stop_reason"]
+    );
+}
+
+/// With the defaults (free-running at 5x, the 3-D lidar thinned to what a
+/// serial link carries: every second beam, at most 200 points a scan) the
+/// flight still completes without a collision.
+#[test]
+fn exp1_over_udp_thinned_free_running_has_no_collision() {
+    let (m, fly, dir) = fly_exp1(
+        "e2e-thinned",
+        &["--speed-factor", "5"],
+        "[failsafe]\nlink_lost_s = 1.0\n",
+    );
+    let sim_err = read(&dir, "sim.err");
+    assert_eq!(m["collided"], Value::Bool(false), "collision:\n{sim_err}");
+    assert_eq!(m["completed"], Value::Bool(true), "completed:\n{sim_err}");
+    let rate = fly["setpoint_rate_hz"].as_f64().expect("rate");
+    assert!(rate >= 19.5, "setpoint rate {rate} Hz");
+}
