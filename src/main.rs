@@ -74,7 +74,7 @@ fn run() -> Result<()> {
         Command::Sim(args) => escapefield_mavlink::run_sim(&args),
         Command::Planners => {
             for kind in PlannerKind::ALL {
-                println!("{:<8} {}", kind.name(), kind.description());
+                println!("{:<10} {}", kind.name(), kind.description());
             }
             Ok(())
         }

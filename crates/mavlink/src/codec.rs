@@ -84,7 +84,7 @@ enum Attempt {
     /// Not a frame here: skip one byte.
     Skip,
     /// A complete frame of this length (decoded or not).
-    Consumed(usize, Option<Frame>),
+    Consumed(usize, Option<Box<Frame>>),
 }
 
 impl Decoder {
@@ -125,7 +125,7 @@ impl Decoder {
                 }
                 Attempt::Consumed(len, frame) => {
                     start += len;
-                    frames.extend(frame);
+                    frames.extend(frame.map(|f| *f));
                 }
             }
         }
@@ -191,13 +191,13 @@ impl Decoder {
                 self.counters.frames += 1;
                 Attempt::Consumed(
                     total,
-                    Some(Frame {
+                    Some(Box::new(Frame {
                         system_id: sys,
                         component_id: comp,
                         sequence: seq,
                         v1,
                         msg,
-                    }),
+                    })),
                 )
             }
             Err(_) => {

@@ -104,7 +104,7 @@ pub fn vehicle_state(m: &LOCAL_POSITION_NED_DATA, yaw_rad: f64) -> Option<Vehicl
 /// for an epoch time or zero.
 pub fn boot_time_of_usec(time_usec: u64) -> Option<f64> {
     // 1e15 us is 1978 as an epoch time and 31 years as an uptime.
-    (time_usec > 0 && time_usec < 1_000_000_000_000_000).then(|| time_usec as f64 * 1e-6)
+    (time_usec > 0 && time_usec < 1_000_000_000_000_000).then_some(time_usec as f64 * 1e-6)
 }
 
 /// A ring of distances (OBSTACLE_DISTANCE) as it came, before it is put in the world.
@@ -148,7 +148,12 @@ pub fn decode_obstacle_distance(m: &OBSTACLE_DISTANCE_DATA, t_s: f64) -> Result<
         .iter()
         .rposition(|&d| d != u16::MAX)
         .map_or(0, |i| i + 1);
-    if !(inc_deg > 0.0) || used == 0 || m.max_distance == 0 || m.max_distance <= m.min_distance {
+    if inc_deg.is_nan()
+        || inc_deg <= 0.0
+        || used == 0
+        || m.max_distance == 0
+        || m.max_distance <= m.min_distance
+    {
         return Err(Reject::Values);
     }
     // A full circle holds at most 360 / increment sectors.

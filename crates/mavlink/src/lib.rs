@@ -11,6 +11,8 @@
 //! latitude/longitude exist only there), [`inputs`] (messages to the on-board
 //! inputs), [`modes`] (PX4 and ArduPilot flight modes).
 
+#![warn(missing_docs)]
+
 pub mod codec;
 pub mod fly;
 pub mod frames;

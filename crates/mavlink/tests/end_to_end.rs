@@ -74,6 +74,12 @@ fn reference() -> (bool, Vec<String>) {
         .expect("exp1 scenario");
     let log = escapefield_sim::run(&s, PlannerKind::Escape).expect("run");
     let m = compute_metrics(&log);
+    eprintln!(
+        "run: collided {}, min clearance {:.2} m, tracking RMS {:.2} m",
+        m.collided,
+        m.min_clearance_m.unwrap_or(f64::INFINITY),
+        m.tracking_error_rms_m
+    );
     (
         m.collided,
         m.obstacles
@@ -114,6 +120,16 @@ fn exp1_over_udp_matches_run() {
         "[obstacle_3d]\nazimuth_step_deg = 1.0\nelevation_deg = [-45.0, 45.0]\nelevation_step_deg = 3.0\n[failsafe]\nlink_lost_s = 1.0\n",
     );
     let sim_err = read(&dir, "sim.err");
+    eprintln!(
+        "mavlink: collided {}, min clearance {:.2} m, tracking RMS {:.2} m, sides {:?} (run {:?}), {} setpoints at {:.2} Hz",
+        m["collided"],
+        m["min_clearance_m"].as_f64().unwrap_or(f64::INFINITY),
+        m["tracking_error_rms_m"].as_f64().unwrap_or(f64::NAN),
+        sides(&m),
+        sides_ref,
+        fly["counters"]["setpoints_sent"],
+        fly["setpoint_rate_hz"].as_f64().unwrap_or(0.0)
+    );
     assert_eq!(
         m["collided"],
         Value::Bool(false),
@@ -128,7 +144,7 @@ fn exp1_over_udp_matches_run() {
     assert_eq!(sides(&m), sides_ref, "sides over MAVLink vs run");
     // The setpoint stream: 20 Hz of autopilot time while engaged, none refused.
     let rate = fly["setpoint_rate_hz"].as_f64().expect("rate");
-    assert!((19.5..=21.5).contains(&rate), "setpoint rate {rate} Hz");
+    assert!((19.9..=20.2).contains(&rate), "setpoint rate {rate} Hz");
     assert_eq!(fly["malformed"].as_u64(), Some(0));
     assert!(
         fly["engaged_s"].as_f64().expect("engaged_s") >= 49.0,
@@ -155,6 +171,14 @@ fn exp1_over_udp_thinned_free_running_has_no_collision() {
         "[failsafe]\nlink_lost_s = 1.0\n",
     );
     let sim_err = read(&dir, "sim.err");
+    eprintln!(
+        "mavlink thinned: collided {}, completed {}, min clearance {:.2} m, sides {:?}, {:.2} Hz",
+        m["collided"],
+        m["completed"],
+        m["min_clearance_m"].as_f64().unwrap_or(f64::NAN),
+        sides(&m),
+        fly["setpoint_rate_hz"].as_f64().unwrap_or(0.0)
+    );
     assert_eq!(m["collided"], Value::Bool(false), "collision:\n{sim_err}");
     assert_eq!(m["completed"], Value::Bool(true), "completed:\n{sim_err}");
     let rate = fly["setpoint_rate_hz"].as_f64().expect("rate");

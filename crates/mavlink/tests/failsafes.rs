@@ -38,12 +38,12 @@ fn fly_for(m: &mut Mock, secs: f64, gme: bool, ring: bool) -> (f64, f64) {
     let steps = (secs * 1000.0 / f64::from(DT_MS)).round() as u32;
     let (mut last_gme, mut last_ring) = (f64::NAN, f64::NAN);
     for _ in 0..steps {
-        if gme && m.t_ms % 300 == 0 {
+        if gme && m.t_ms.is_multiple_of(300) {
             let p = gme_at(m.t_s());
             m.send_gme(p);
             last_gme = m.t_s();
         }
-        if ring && m.t_ms % 100 == 0 {
+        if ring && m.t_ms.is_multiple_of(100) {
             m.send_empty_ring();
             last_ring = m.t_s();
         }
@@ -290,7 +290,7 @@ fn junk(rng: &mut ChaCha8Rng, foreign: &mut Encoder, own: &mut Encoder, t_ms: u3
 fn random_and_truncated_frames_are_counted_and_survived() {
     let (mut m, h) = engaged("");
     fly_for(&mut m, 1.0, true, true);
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0E5C_A9E);
+    let mut rng = ChaCha8Rng::seed_from_u64(0x00E5_CA9E);
     let mut foreign = Encoder::new(77, 190);
     let mut own = Encoder::new(1, 1);
     let t0 = m.t_ms;
@@ -302,11 +302,11 @@ fn random_and_truncated_frames_are_counted_and_survived() {
             m.send_raw(&j);
             sent_junk += 1;
         }
-        if m.t_ms % 300 == 0 {
+        if m.t_ms.is_multiple_of(300) {
             let p = gme_at(m.t_s());
             m.send_gme(p);
         }
-        if m.t_ms % 100 == 0 {
+        if m.t_ms.is_multiple_of(100) {
             m.send_empty_ring();
         }
         m.step(DT_MS, SPEED);
@@ -319,6 +319,10 @@ fn random_and_truncated_frames_are_counted_and_survived() {
         out.stop
     );
     let s = &out.summary;
+    eprintln!(
+        "fuzz: {sent_junk} junk datagrams; decoder {:?}; foreign {}; fly stopped: {}",
+        s.decode, s.counters.foreign, s.stop_reason
+    );
     assert!(
         s.malformed > 300,
         "malformed counted: {} of {sent_junk} junk datagrams",

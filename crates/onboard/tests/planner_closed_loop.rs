@@ -114,8 +114,10 @@ fn exp2_box_avoided_at_every_speed_turning_no_later_at_higher_speed() {
         let mut setup = LoopSetup::new(v, 200.0 / v + 8.0, still(vec![b]));
         // Seen 40 m out at up to 22 m/s (the drone catching up), the box leaves
         // under 2 s to brake and side-step 5.9 m at once: a vehicle limited to
-        // 5 m/s^2 in all does not make it; an Iris at 45 degrees (9.8 m/s^2) does.
+        // 5 m/s^2 in all does not make it; an Iris at 45 degrees (9.8 m/s^2) does,
+        // and the planner counts on 8 m/s^2 of it (as the paper's scenario files say).
         setup.accel_h_mps2 = 9.8;
+        setup.ctx.limits.max_accel_mps2 = 8.0;
         let r = run(PlannerKind::Escape, &setup);
         assert!(!r.collided, "v {v}");
         assert!(r.min_clearance_m >= 0.8, "v {v}: {}", r.min_clearance_m);
@@ -131,10 +133,12 @@ fn exp2_box_avoided_at_every_speed_turning_no_later_at_higher_speed() {
     }
     println!("exp2 turn-start clearance at 5/10/15/20 m/s: {starts:?}");
     // At 5 m/s the turn starts about 5 * 3.08 = 15.4 m out; from 10 m/s on (the drone
-    // closes at 15 to 23 m/s while catching up) the 40 m sensing range binds.
+    // closes at 15 to 23 m/s while catching up) the 40 m sensing range binds: the turn
+    // starts at first sight, on the first planner step within range, which falls
+    // anywhere within one step's travel (23 m/s / 20 Hz = 1.15 m) of 40 m.
     assert!((13.5..18.0).contains(&starts[0]), "{starts:?}");
     for w in starts.windows(2) {
-        assert!(w[1] >= w[0] - 0.5, "{starts:?}");
+        assert!(w[1] >= w[0] - 1.2, "{starts:?}");
     }
     assert!(starts[3] > 2.0 * starts[0], "{starts:?}");
 }
@@ -151,6 +155,7 @@ fn wide_wall_at_20_mps_is_passed_because_the_drone_slows() {
     };
     let mut setup = LoopSetup::new(20.0, 40.0, still(vec![wall]));
     setup.accel_h_mps2 = 9.8;
+    setup.ctx.limits.max_accel_mps2 = 8.0;
     let r = run(PlannerKind::Escape, &setup);
     assert!(!r.collided);
     assert!(r.min_clearance_m >= 0.5, "{}", r.min_clearance_m);

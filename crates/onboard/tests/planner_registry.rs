@@ -11,14 +11,17 @@ fn none() -> Option<UnitDeserializer<Error>> {
 #[test]
 fn names_round_trip_and_are_the_command_line_names() {
     let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
-    assert_eq!(names, ["escape", "follow", "dapf", "apf"]);
+    assert_eq!(
+        names,
+        ["escape", "follow", "dapf", "apf", "bendyruler", "cp"]
+    );
     for &k in PlannerKind::ALL {
         assert_eq!(PlannerKind::from_name(k.name()), Some(k));
         assert!(!k.description().is_empty() && !k.description().contains('\n'));
         let p = build_planner(k, &PlannerContext::default(), none()).unwrap();
         assert_eq!(p.name(), k.name());
     }
-    assert_eq!(PlannerKind::from_name("bendyruler"), None);
+    assert_eq!(PlannerKind::from_name("vfh"), None);
 }
 
 #[test]

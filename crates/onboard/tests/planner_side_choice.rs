@@ -92,8 +92,13 @@ fn exp1_lying_cylinder_is_passed_over() {
     assert_eq!(out.escape_side, Side::Over);
     let fs = out.forces.escape_mps.unwrap();
     // Over: 5 + 1.4 = 6.4 m at 3 m/s beats sideways 12 + 1.4 = 13.4 m at 5 m/s.
-    // 3 (1 - e^(-1 * 6.4)) = 2.995 m/s up.
-    assert!((fs.z - 2.995).abs() < 1e-3 && fs.y == 0.0, "{fs}");
+    // Eq. 3 gives 3 (1 - e^(-1 * 6.4)) = 2.995 m/s up, but the climb to within
+    // d0/4 of the goal (6.05 m) is due in (25 - 1.3) / 10 = 2.37 s, which even
+    // 3 m/s from level flight (3 m/s^2, lag 0.5 s) does not make: the force is
+    // the whole climb speed. No braking yet: from 10 m/s the drone can still stop
+    // within the 23.7 m left (at 0.6 x 5 m/s^2 after 0.5 s it could from 10.5 m/s).
+    assert!((fs.z - 3.0).abs() < 1e-12 && fs.y == 0.0, "{fs}");
+    assert_eq!(out.status, Status::Escaping);
 }
 
 #[test]

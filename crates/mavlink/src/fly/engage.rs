@@ -2,7 +2,7 @@
 //! setpoints streamed first, then OFFBOARD (PX4) or GUIDED (ArduPilot) asked
 //! for; arming and takeoff only with `--arm-and-takeoff`.
 
-use crate::modes::Firmware;
+use super::*;
 
 /// Where the bridge is in taking control.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,4 +130,271 @@ pub enum Action {
     Arm,
     /// ArduPilot: take off to the minimum altitude.
     Takeoff,
+}
+
+impl Fly<'_> {
+    pub(super) fn stop(&mut self, reason: StopReason) {
+        if matches!(self.phase, Phase::Stopped(_)) {
+            return;
+        }
+        if let Some(t0) = self.engaged_since_s.take() {
+            self.engaged_s += self.t() - t0;
+        }
+        self.event(format!("stop: {reason}"));
+        self.phase = Phase::Stopped(reason);
+    }
+
+    pub(super) fn set_phase(&mut self, phase: Phase) {
+        if phase == Phase::Engaged && self.phase != Phase::Engaged {
+            self.engaged_since_s = Some(self.t());
+            self.activate = true;
+            // The planner's ticks start at the next state.
+            self.next_tick_s = None;
+        }
+        self.phase = phase;
+        self.phase_setpoints = 0;
+        self.phase_first_sp_s = None;
+    }
+
+    pub(super) fn missing_for_engage(&self) -> Vec<&'static str> {
+        let mut missing = Vec::new();
+        if self.state.is_none() {
+            missing.push("the vehicle state (LOCAL_POSITION_NED)");
+        }
+        if self.origin.is_none() {
+            missing.push("the local origin (GPS_GLOBAL_ORIGIN or HOME_POSITION)");
+        }
+        if let Some(ap) = self.ap {
+            if !self.arm_and_takeoff {
+                if !ap.armed {
+                    missing.push("an armed vehicle (fly arms only with --arm-and-takeoff)");
+                } else if !self.airborne(self.cfg.engage.min_height_m) {
+                    missing
+                        .push("the vehicle in the air (fly takes off only with --arm-and-takeoff)");
+                }
+            }
+        }
+        missing
+    }
+
+    pub(super) fn airborne(&self, min_height_m: f64) -> bool {
+        let Some(ap) = self.ap else { return false };
+        let height = self
+            .state
+            .map(|s| s.pos_m.z - self.home_m.map_or(0.0, |h| h.z));
+        match ap.in_air {
+            Some(a) => a,
+            None => height.is_some_and(|h| h >= min_height_m),
+        }
+    }
+
+    pub(super) fn follow_mode_name(&self) -> String {
+        match self.ap.map(|a| a.firmware) {
+            Some(Firmware::ArduPilot) => "GUIDED".into(),
+            _ => "OFFBOARD".into(),
+        }
+    }
+
+    pub(super) fn request_mode(&mut self) {
+        let Some(ap) = self.ap else { return };
+        let mode = follow_mode(ap.firmware);
+        let (p2, p3) = match ap.firmware {
+            Firmware::Px4 => {
+                let (main, sub) = px4_main_sub(mode);
+                (f32::from(main), f32::from(sub))
+            }
+            Firmware::ArduPilot => (mode as f32, 0.0),
+        };
+        self.command(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, p2, p3, 0.0, 0.0, 0.0, 0.0],
+        );
+    }
+
+    pub(super) fn engage_step(&mut self) {
+        let Some(ap) = self.ap else { return };
+        let now = self.t();
+        let retry = self.cfg.engage.retry_s;
+        let attempts = self.cfg.engage.attempts;
+        let in_mode = is_follow_mode(ap.firmware, ap.custom_mode);
+        match self.phase.clone() {
+            Phase::Stopped(_) => {}
+            Phase::WaitAutopilot => self.set_phase(Phase::WaitReady),
+            Phase::WaitReady => {
+                let missing = self.missing_for_engage();
+                if missing.is_empty() {
+                    self.waiting_for.clear();
+                    self.event(format!(
+                        "streaming hold setpoints for {:.1} s before asking for {}",
+                        self.cfg.engage.stream_before_mode_s,
+                        self.follow_mode_name()
+                    ));
+                    self.set_phase(Phase::Streaming { since_s: now });
+                } else {
+                    let w = missing.join(", ");
+                    if w != self.waiting_for {
+                        self.event(format!("waiting for {w}"));
+                        self.waiting_for = w;
+                    }
+                }
+            }
+            Phase::Streaming { .. } => {
+                // A second of setpoints, counted from the first one sent.
+                let rate_hz = self.limits.control_rate_hz;
+                let needed = (self.cfg.engage.stream_before_mode_s * rate_hz * 0.5)
+                    .floor()
+                    .max(1.0) as u64;
+                let streamed_s = self.phase_first_sp_s.map_or(0.0, |t0| now - t0);
+                if streamed_s >= self.cfg.engage.stream_before_mode_s - 1e-6
+                    && self.phase_setpoints >= needed
+                {
+                    self.event(format!("asking for {}", self.follow_mode_name()));
+                    self.request_mode();
+                    self.phase = Phase::RequestMode {
+                        attempts: 1,
+                        last_s: now,
+                    };
+                }
+            }
+            Phase::RequestMode {
+                attempts: a,
+                last_s,
+            } => {
+                if in_mode {
+                    self.event(format!(
+                        "autopilot in {}",
+                        mode_name(ap.firmware, ap.custom_mode)
+                    ));
+                    if ap.armed
+                        && (ap.firmware == Firmware::Px4
+                            || self.airborne(self.limits.min_altitude_m - 1.0))
+                    {
+                        self.event("engaged: the planner flies".into());
+                        self.set_phase(Phase::Engaged);
+                    } else if ap.armed {
+                        // ArduPilot armed on the ground (only with --arm-and-takeoff).
+                        self.start_takeoff(now);
+                    } else if self.arm_and_takeoff {
+                        self.event("arming".into());
+                        self.command(
+                            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        );
+                        self.set_phase(Phase::Arming {
+                            attempts: 1,
+                            last_s: now,
+                        });
+                    } else {
+                        self.stop(StopReason::Disarmed);
+                    }
+                } else if now - last_s >= retry {
+                    if a >= attempts {
+                        let what = self.follow_mode_name();
+                        self.stop(StopReason::Refused { what });
+                    } else {
+                        self.request_mode();
+                        self.phase = Phase::RequestMode {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
+                    }
+                }
+            }
+            Phase::Arming {
+                attempts: a,
+                last_s,
+            } => {
+                if !in_mode {
+                    self.stop(StopReason::ModeLeft {
+                        now: mode_name(ap.firmware, ap.custom_mode),
+                    });
+                } else if ap.armed {
+                    match ap.firmware {
+                        Firmware::Px4 => {
+                            self.event("armed; engaged: the planner climbs and follows".into());
+                            self.set_phase(Phase::Engaged);
+                        }
+                        Firmware::ArduPilot => self.start_takeoff(now),
+                    }
+                } else if now - last_s >= retry {
+                    if a >= attempts {
+                        self.stop(StopReason::Refused {
+                            what: "arming".into(),
+                        });
+                    } else {
+                        self.command(
+                            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        );
+                        self.phase = Phase::Arming {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
+                    }
+                }
+            }
+            Phase::TakingOff {
+                attempts: a,
+                last_s,
+            } => {
+                let z = self.state.map_or(0.0, |s| s.pos_m.z);
+                if !in_mode {
+                    self.stop(StopReason::ModeLeft {
+                        now: mode_name(ap.firmware, ap.custom_mode),
+                    });
+                } else if !ap.armed {
+                    self.stop(StopReason::Disarmed);
+                } else if z >= self.limits.min_altitude_m - escapefield_sim::CLIMB_DONE_MARGIN_M {
+                    self.event("takeoff done; engaged: the planner follows".into());
+                    self.set_phase(Phase::Engaged);
+                } else if now - last_s >= 5.0 * retry && z < self.takeoff_z_m + 0.3 {
+                    if a >= attempts {
+                        self.stop(StopReason::Refused {
+                            what: "takeoff".into(),
+                        });
+                    } else {
+                        self.send_takeoff();
+                        self.takeoff_z_m = z;
+                        self.phase = Phase::TakingOff {
+                            attempts: a + 1,
+                            last_s: now,
+                        };
+                    }
+                } else if now - last_s >= 5.0 * retry {
+                    self.takeoff_z_m = z;
+                    self.phase = Phase::TakingOff {
+                        attempts: a,
+                        last_s: now,
+                    };
+                }
+            }
+            Phase::Engaged => {
+                if !in_mode {
+                    self.stop(StopReason::ModeLeft {
+                        now: mode_name(ap.firmware, ap.custom_mode),
+                    });
+                } else if !ap.armed {
+                    self.stop(StopReason::Disarmed);
+                }
+            }
+        }
+    }
+
+    pub(super) fn send_takeoff(&mut self) {
+        let alt = self.limits.min_altitude_m as f32;
+        self.command(
+            MavCmd::MAV_CMD_NAV_TAKEOFF,
+            [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, alt],
+        );
+    }
+
+    pub(super) fn start_takeoff(&mut self, now: f64) {
+        self.event(format!("taking off to {:.1} m", self.limits.min_altitude_m));
+        self.takeoff_z_m = self.state.map_or(0.0, |s| s.pos_m.z);
+        self.send_takeoff();
+        self.set_phase(Phase::TakingOff {
+            attempts: 1,
+            last_s: now,
+        });
+    }
 }

@@ -110,6 +110,55 @@ impl SetpointLimiter {
         self.last_mps = Some(DVec3::new(h.x, h.y, last.z));
     }
 
+    /// Moves the last setpoint, on each horizontal axis of the heading
+    /// `heading_rad`, toward the vehicle's velocity `vel_mps` where the wanted
+    /// `target_mps` lies that way (m/s, rad): as far as the nearer of the two. A
+    /// setpoint coming back to what the vehicle already does asks for less
+    /// acceleration, so that change is not rate-limited (after a hard stop the
+    /// setpoint, left below the vehicle, would otherwise go on braking it).
+    /// Non-finite input is ignored.
+    ///
+    /// ```
+    /// use escapefield_onboard::planner::SetpointLimiter;
+    /// use glam::DVec3;
+    /// let mut lim = SetpointLimiter::new(8.0, 20.0);
+    /// lim.reset(DVec3::new(10.0, 0.0, 0.0));        // braking: the setpoint is at 10 m/s,
+    /// lim.relax_toward(DVec3::new(16.0, 0.0, 0.0), 0.0, DVec3::new(20.0, 0.0, 0.0));
+    /// let v = lim.step(DVec3::new(20.0, 0.0, 0.0)); // the vehicle still at 16, the wish 20:
+    /// assert!((v.x - 16.4).abs() < 1e-12);           // back to 16 at once, then 8 m/s^2
+    /// ```
+    pub fn relax_toward(&mut self, vel_mps: DVec3, heading_rad: f64, target_mps: DVec3) {
+        let (Some(last), true, true, true) = (
+            self.last_mps,
+            vel_mps.is_finite(),
+            heading_rad.is_finite(),
+            target_mps.is_finite(),
+        ) else {
+            return;
+        };
+        let (s, c) = heading_rad.sin_cos();
+        let (e_par, e_perp) = (DVec3::new(c, s, 0.0), DVec3::new(-s, c, 0.0));
+        let relax = |l: f64, v: f64, t: f64| {
+            if (t - l) * (v - l) > 0.0 {
+                if (t - l).abs() <= (v - l).abs() {
+                    t
+                } else {
+                    v
+                }
+            } else {
+                l
+            }
+        };
+        let par = relax(last.dot(e_par), vel_mps.dot(e_par), target_mps.dot(e_par));
+        let perp = relax(
+            last.dot(e_perp),
+            vel_mps.dot(e_perp),
+            target_mps.dot(e_perp),
+        );
+        let h = e_par * par + e_perp * perp;
+        self.last_mps = Some(DVec3::new(h.x, h.y, last.z));
+    }
+
     /// Whether a starting setpoint is set.
     pub fn is_started(&self) -> bool {
         self.last_mps.is_some()
@@ -146,7 +195,28 @@ impl SetpointLimiter {
     /// assert!((v.x - 19.5).abs() < 1e-12 && (v.y + 0.25).abs() < 1e-12);
     /// ```
     pub fn step_with(&mut self, target_mps: DVec3, heading_rad: f64) -> DVec3 {
+        self.step_shaped(target_mps, heading_rad, 1.0)
+    }
+
+    /// As [`step_with`](Self::step_with), the component across the heading
+    /// speeding up at `side_factor` times the usual rate (at least 1, at most
+    /// [`BRAKE_ACCEL_FACTOR`]): an urgent side-step asks for the vehicle's own limit.
+    ///
+    /// ```
+    /// use escapefield_onboard::planner::SetpointLimiter;
+    /// use glam::DVec3;
+    /// let mut lim = SetpointLimiter::new(8.0, 20.0);
+    /// lim.reset(DVec3::new(20.0, 0.0, 0.0));
+    /// let v = lim.step_shaped(DVec3::new(20.0, -10.0, 0.0), 0.0, 2.0);
+    /// assert!((v.y + 0.8).abs() < 1e-12); // 2 x 8 m/s^2 / 20 Hz
+    /// ```
+    pub fn step_shaped(&mut self, target_mps: DVec3, heading_rad: f64, side_factor: f64) -> DVec3 {
         let max_h = self.max_step_h_mps;
+        let side_factor = if side_factor.is_finite() {
+            side_factor.clamp(1.0, BRAKE_ACCEL_FACTOR)
+        } else {
+            1.0
+        };
         let heading = if heading_rad.is_finite() {
             heading_rad
         } else {
@@ -159,7 +229,12 @@ impl SetpointLimiter {
             Some(last) => {
                 let brake = self.max_step_h_mps * BRAKE_ACCEL_FACTOR;
                 let par = axis_step(last.dot(e_par), target_mps.dot(e_par), max_h, brake);
-                let perp = axis_step(last.dot(e_perp), target_mps.dot(e_perp), max_h, brake);
+                let perp = axis_step(
+                    last.dot(e_perp),
+                    target_mps.dot(e_perp),
+                    max_h * side_factor,
+                    brake,
+                );
                 let dz = (target_mps.z - last.z).clamp(-self.max_step_z_mps, self.max_step_z_mps);
                 e_par * par + e_perp * perp + DVec3::Z * (last.z + dz)
             }

@@ -50,6 +50,12 @@ pub trait Law: Send {
     fn name(&self) -> &'static str;
     /// Forgets any state kept between cycles (on a hand-over).
     fn reset(&mut self) {}
+    /// How many times the usual rate (`max_accel_mps2`) the sideways setpoint
+    /// may speed up after the last [`step`](Law::step) (1 to
+    /// [`super::BRAKE_ACCEL_FACTOR`]; an urgent side-step asks for more).
+    fn sideways_accel_factor(&self) -> f64 {
+        1.0
+    }
     /// One cycle of the law.
     fn step(
         &mut self,
@@ -115,7 +121,12 @@ impl Supervisor {
         }
         let Some(pos) = v.pos_m.is_finite().then_some(v.pos_m) else {
             // No position: nothing to steer by; come to rest.
-            return self.finish(&v, input.gme, hold_output(DVec3::ZERO, Status::GmeStale));
+            return self.finish(
+                &v,
+                input.gme,
+                hold_output(DVec3::ZERO, Status::GmeStale),
+                1.0,
+            );
         };
         let min_alt = self.ctx.limits.min_altitude_m;
         if pos.z >= min_alt - CLIMB_DONE_WITHIN_M {
@@ -129,6 +140,7 @@ impl Supervisor {
         } else {
             None
         };
+        let mut side_factor = 1.0;
         let out = match mode {
             Some(Override::Climb) => {
                 self.stale_hold_m = None;
@@ -148,13 +160,15 @@ impl Supervisor {
                         gme: input.gme,
                         obstacles: input.obstacles,
                     };
-                    law.step(&self.ctx, &inner, &rel)
+                    let out = law.step(&self.ctx, &inner, &rel);
+                    side_factor = law.sideways_accel_factor();
+                    out
                 } else {
                     self.stale_hold(pos)
                 }
             }
         };
-        self.finish(&v, input.gme, out)
+        self.finish(&v, input.gme, out, side_factor)
     }
 
     /// The GME-stale hold: P-control to the point captured on entering, at least
@@ -172,7 +186,13 @@ impl Supervisor {
     }
 
     /// Altitude band, clamp, rate limiter, yaw.
-    fn finish(&mut self, v: &VehicleState, gme: &GmeEstimate, out: LawOutput) -> PlanOutput {
+    fn finish(
+        &mut self,
+        v: &VehicleState,
+        gme: &GmeEstimate,
+        out: LawOutput,
+        side_factor: f64,
+    ) -> PlanOutput {
         let lim = &self.ctx.limits;
         let mut vel = lim.clamp_velocity(out.vel_mps);
         if v.pos_m.z.is_finite() {
@@ -197,7 +217,9 @@ impl Supervisor {
         };
         self.limiter
             .follow_vehicle(v.vel_mps, heading, lim.max_accel_mps2 * MAX_LEAD_S);
-        let vel = lim.clamp_velocity(self.limiter.step_with(lim.clamp_velocity(vel), heading));
+        let vel = lim.clamp_velocity(vel);
+        self.limiter.relax_toward(v.vel_mps, heading, vel);
+        let vel = lim.clamp_velocity(self.limiter.step_shaped(vel, heading, side_factor));
         let yaw_rad = match self.ctx.follow.yaw {
             YawMode::Keep => None,
             YawMode::FaceGme => {

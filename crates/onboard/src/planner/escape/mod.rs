@@ -10,6 +10,7 @@
 //! closing speed along the travel axis when a side-step cannot finish in time.
 
 mod cases;
+mod head_on;
 mod side;
 mod timing;
 
@@ -18,12 +19,18 @@ pub use side::{
     choose_side, choose_side_seen, edge_of, is_horizontal, side_dir, side_option, side_speed,
     SideChoice, SideOption,
 };
-pub use timing::{side_step_time_s, speed_cap_mps, stop_speed_mps, urgent_speed_mps};
+pub use timing::{
+    lag_time_constant_s, lagged_distance_m, setpoint_to_cover_mps, side_step_time_s, speed_cap_mps,
+    stop_speed_mps, time_to_cover_s,
+};
 
 use glam::DVec3;
 use serde::Deserialize;
 
+use head_on::{head_on_step, HeadOnState};
+
 use super::attraction::{attraction, AttractionGains, Gates};
+use super::limiter::BRAKE_ACCEL_FACTOR;
 use super::registry::PlannerContext;
 use super::relative::RelativeState;
 use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
@@ -134,6 +141,8 @@ struct ActiveEscape {
     /// A point of the goal line (world, m): the farthest toward the side that
     /// a known far edge has put it so far; `None` until an edge is known.
     goal_point_m: Option<DVec3>,
+    /// The nearest point of its view when last seen (world, m).
+    last_nearest_m: DVec3,
 }
 
 /// A view whose side-step is due while a side that might be quicker than the
@@ -142,6 +151,8 @@ struct ActiveEscape {
 struct Waiting {
     /// Member track ids of the view.
     members: Vec<u64>,
+    /// Its nearest point when last waited for (world, m).
+    nearest_m: DVec3,
     /// When the wait began, s.
     since_t_s: f64,
     /// When the view was last waited for, s.
@@ -234,6 +245,10 @@ impl<'a> Seen<'a> {
     }
 }
 
+/// A side-step past its goal line still moving away faster than this holds the
+/// speed along the travel axis, m/s.
+const OVERSHOOT_HOLD_MPS: f64 = 0.5;
+
 /// Whether two member lists share an id.
 fn overlaps(a: &[u64], b: &[u64]) -> bool {
     a.iter().any(|x| b.contains(x))
@@ -245,6 +260,8 @@ pub struct EscapeLaw {
     params: EscapeParams,
     active: Option<ActiveEscape>,
     waiting: Vec<Waiting>,
+    /// How much faster than V_m the last step's side-step went (1 when not urgent).
+    urgency: f64,
 }
 
 impl EscapeLaw {
@@ -254,6 +271,7 @@ impl EscapeLaw {
             params,
             active: None,
             waiting: Vec::new(),
+            urgency: 1.0,
         }
     }
 
@@ -262,23 +280,33 @@ impl EscapeLaw {
         self.active.as_ref().map(|a| a.side)
     }
 
-    /// Whether a wait for the unknown edges of the view of `members` has lasted
-    /// `decide_within_s`; starts (or goes on with) the wait if not.
-    fn wait_over(&mut self, t_s: f64, members: &[u64]) -> bool {
+    /// Whether a wait for the unknown edges of `view` has lasted `decide_within_s`;
+    /// starts (or goes on with) the wait if not. A wait is for the view sharing a
+    /// member track with it, else for the one whose nearest point lies within
+    /// `gate_m` of its own.
+    fn wait_over(&mut self, t_s: f64, view: &ObstacleView, gate_m: f64) -> bool {
         let limit = self.params.decide_within_s;
-        match self
+        let found = self
             .waiting
-            .iter_mut()
-            .find(|w| overlaps(&w.members, members))
-        {
-            Some(w) => {
+            .iter()
+            .position(|w| overlaps(&w.members, &view.members))
+            .or_else(|| {
+                self.waiting
+                    .iter()
+                    .position(|w| (w.nearest_m - view.nearest_m).length() <= gate_m)
+            });
+        match found {
+            Some(k) => {
+                let w = &mut self.waiting[k];
                 w.last_t_s = t_s;
-                w.members = members.to_vec();
+                w.members.clone_from(&view.members);
+                w.nearest_m = view.nearest_m;
                 !below(t_s - w.since_t_s, limit)
             }
             None => {
                 self.waiting.push(Waiting {
-                    members: members.to_vec(),
+                    members: view.members.clone(),
+                    nearest_m: view.nearest_m,
                     since_t_s: t_s,
                     last_t_s: t_s,
                 });
@@ -288,29 +316,80 @@ impl EscapeLaw {
     }
 
     /// Keeps or releases the escape in force; returns the index of its view in `seen`.
-    fn update_active(&mut self, t_s: f64, seen: &[Seen<'_>], reach_m: f64) -> Option<usize> {
+    ///
+    /// Its view is the one sharing a member track with it, else (the lidar's
+    /// tracks split and merge up close) the one whose nearest point lies within
+    /// `gate_m` of the last one. It is released once that view's nearest point lies
+    /// `reach_m` behind the drone, unless a view is still abeam (within `reach_m`
+    /// along the axis) on the side back toward the track, less than `reach_m + d0`
+    /// from the drone's sphere: the rest of the obstacle, which the rejoin would
+    /// fly into; the escape then goes on with it.
+    fn update_active(
+        &mut self,
+        t_s: f64,
+        seen: &[Seen<'_>],
+        reach_m: f64,
+        d0_m: f64,
+        gate_m: f64,
+    ) -> Option<usize> {
         let act = self.active.as_mut()?;
-        match seen
+        let matched = seen
             .iter()
             .position(|s| overlaps(&s.view.members, &act.members))
-        {
-            Some(i) if seen[i].rel_m.x <= -reach_m => {
-                // Passed: its nearest point is d0 + r behind the drone.
+            .or_else(|| {
+                let last = act.last_nearest_m;
+                seen.iter()
+                    .enumerate()
+                    .map(|(i, s)| (i, (s.view.nearest_m - last).length()))
+                    .filter(|&(_, d)| d <= gate_m)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(i, _)| i)
+            });
+        let passed = matched.is_none_or(|i| seen[i].rel_m.x <= -reach_m);
+        let keep = if passed {
+            seen.iter()
+                .enumerate()
+                .filter(|(_, s)| {
+                    s.rel_m.x.abs() <= reach_m
+                        && toward_track_m(s.rel_m, act.side) > 0.0
+                        && s.clear_m < reach_m + d0_m
+                })
+                .min_by(|a, b| a.1.clear_m.total_cmp(&b.1.clear_m))
+                .map(|(i, _)| i)
+        } else {
+            matched
+        };
+        match (keep, matched) {
+            (Some(i), _) => {
+                act.members.clone_from(&seen[i].view.members);
+                act.last_seen_t_s = t_s;
+                act.last_nearest_m = seen[i].view.nearest_m;
+                Some(i)
+            }
+            (None, Some(_)) => {
+                // Passed, and nothing left abeam toward the track.
                 self.active = None;
                 None
             }
-            Some(i) => {
-                act.members.clone_from(&seen[i].view.members);
-                act.last_seen_t_s = t_s;
-                Some(i)
-            }
-            None => {
+            (None, None) => {
                 if !below(t_s - act.last_seen_t_s, self.params.forget_after_s) {
                     self.active = None;
                 }
                 None
             }
         }
+    }
+}
+
+/// How far a point at `rel_m` (follow frame: along, left, up, from the drone)
+/// lies back toward the track from a drone that went round an obstacle on `side`, m.
+fn toward_track_m(rel_m: DVec3, side: Side) -> f64 {
+    match side {
+        Side::Right => rel_m.y,
+        Side::Left => -rel_m.y,
+        Side::Over => -rel_m.z,
+        Side::Under => rel_m.z,
+        Side::None => 0.0,
     }
 }
 
@@ -322,6 +401,13 @@ impl Law for EscapeLaw {
     fn reset(&mut self) {
         self.active = None;
         self.waiting.clear();
+        self.urgency = 1.0;
+    }
+
+    fn sideways_accel_factor(&self) -> f64 {
+        // An urgent side-step reaches its speed in the time V_m takes, up to
+        // the vehicle's own limit.
+        self.urgency.clamp(1.0, BRAKE_ACCEL_FACTOR)
     }
 
     fn step(
@@ -344,7 +430,9 @@ impl Law for EscapeLaw {
             .collect();
 
         // 1. The escape in force: keep it or release it.
-        let mut active_idx = self.update_active(input.t_s, &seen, reach);
+        let speed_mps = if vel.is_finite() { vel.length() } else { 0.0 };
+        let gate_m = 2.0 * reach + speed_mps / lim.control_rate_hz.max(1.0);
+        let mut active_idx = self.update_active(input.t_s, &seen, reach, d0, gate_m);
 
         // 2. A head-on escape whose time has come (the nearest in time).
         let active_t = active_idx.map_or(f64::INFINITY, |i| seen[i].time_to_reach_s(r));
@@ -377,7 +465,7 @@ impl Law for EscapeLaw {
             if !is_due {
                 continue;
             }
-            if !choice.is_decided() && !self.wait_over(t_now, &s.view.members) {
+            if !choice.is_decided() && !self.wait_over(t_now, s.view, gate_m) {
                 // A side still unknown may be quicker: wait for it, braking meanwhile.
                 no_side_stop.push(i);
                 continue;
@@ -396,6 +484,7 @@ impl Law for EscapeLaw {
                 side,
                 last_seen_t_s: input.t_s,
                 goal_point_m: None,
+                last_nearest_m: seen[i].view.nearest_m,
             });
             active_idx = Some(i);
         }
@@ -414,16 +503,22 @@ impl Law for EscapeLaw {
             }
         };
         let decel = p.brake_accel_fraction * lim.max_accel_mps2;
+        self.urgency = 1.0;
+        let mut hold_along_mps: Option<f64> = None;
 
-        if let (Some(i), Some(act)) = (active_idx, self.active.as_mut()) {
-            let s = &seen[i];
+        if let Some(act) = self.active.as_mut() {
+            let s = active_idx.map(|i| &seen[i]);
             let side = act.side;
             let dir = side_dir(&frame, side);
             // The goal line lies beyond the far edge on the side; where the edge is
             // known it is measured anew each cycle (the lidar's estimate improves as
             // the drone closes in), and it never moves back toward the obstacle
             // (fragments of a surface seen up close may give a shorter extent).
-            if let Some(e) = edge_of(&s.view.edges, side).filter(|e| e.offset_m.is_finite()) {
+            // While the view is out of sight, the goal line remembered is kept.
+            if let Some(e) = s
+                .and_then(|s| edge_of(&s.view.edges, side))
+                .filter(|e| e.offset_m.is_finite())
+            {
                 let new = pos + dir * (e.offset_m + reach + p.goal_margin_m);
                 let farther = act
                     .goal_point_m
@@ -435,33 +530,31 @@ impl Law for EscapeLaw {
             let remaining = act
                 .goal_point_m
                 .map_or(f64::INFINITY, |g| (g - pos).dot(dir));
-            let (v_s, accel) = side_speed(lim, side);
-            let to_clear = remaining - p.goal_margin_m - 0.25 * d0;
-            // Time until the sphere comes within d0 of the face.
-            let t_room = if s.ahead_in_corridor() && positive(s.closing_par_mps) {
-                (s.view.a_m - r - d0) / s.closing_par_mps
-            } else {
-                f64::INFINITY
-            };
-            let speed = if is_horizontal(side) {
-                urgent_speed_mps(
-                    to_clear,
-                    vel.dot(dir),
-                    accel,
-                    t_room - p.brake_lag_s,
-                    v_s,
-                    (p.urgent_speed_factor * v_s).min(lim.max_speed_mps),
-                )
-            } else {
-                v_s
-            };
-            // L as it will be once the present sideways speed has carried the drone
-            // on for the reaction time (or until the face, if that comes first): the
-            // force winds down before the goal line, not after it, but never so early
-            // that the drone falls short at the face.
-            let t_face = s.time_to_reach_s(r);
-            let coast = vel.dot(dir).max(0.0) * p.brake_lag_s.min(t_face).max(0.0);
-            fs += dir * head_on_mps(remaining - coast, speed, p.c9_per_m);
+            let (v_s, _) = side_speed(lim, side);
+            let step = head_on_step(
+                &p,
+                lim,
+                &HeadOnState {
+                    side,
+                    remaining_m: remaining,
+                    side_speed_mps: vel.dot(dir),
+                    face_m: s
+                        .filter(|s| s.ahead_in_corridor())
+                        .map_or(f64::INFINITY, |s| s.view.a_m),
+                    closing_mps: s.map_or(0.0, |s| s.closing_par_mps),
+                },
+                decel,
+            );
+            if positive(v_s) {
+                self.urgency = step.speed_mps / v_s;
+            }
+            fs += dir * step.force_mps;
+            // Past the goal line and still moving away sideways: no speeding up along
+            // the axis until that has stopped (the vehicle's tilt would be shared, and
+            // the sideways stop, starved, would overshoot).
+            if is_horizontal(side) && step.force_mps <= 0.0 && vel.dot(dir) > OVERSHOOT_HOLD_MPS {
+                hold_along_mps = Some(vel.dot(frame.e_par));
+            }
             if is_horizontal(side) {
                 gates.perp = true;
             } else {
@@ -469,16 +562,8 @@ impl Law for EscapeLaw {
             }
             case = EscapeCase::HeadOn;
             case_side = side;
-            // Braking cap: the side-step (to within a quarter of d0 of the goal line) must
-            // finish before the drone's sphere comes within d0 of the face, or the drone
-            // must be able to stop there.
-            if p.braking && s.ahead_in_corridor() && to_clear > 0.0 {
-                let t_side = side_step_time_s(to_clear, vel.dot(dir), speed, accel) + p.brake_lag_s;
-                let room = s.view.a_m - r - d0;
-                set_cap(
-                    speed_cap_mps(room, t_side, room, decel, p.brake_lag_s),
-                    s.obstacle_par_mps,
-                );
+            if let (Some(cap), Some(s)) = (step.cap_mps, s) {
+                set_cap(cap, s.obstacle_par_mps);
             }
         }
         if p.braking {
@@ -545,6 +630,12 @@ impl Law for EscapeLaw {
         // Eq. 1, gated.
         let fa = attraction(rel, &p.attraction, gates);
         let mut vel_cmd = fa + fr + fs;
+        if let Some(hold) = hold_along_mps {
+            let along = vel_cmd.dot(frame.e_par);
+            if along > hold {
+                vel_cmd -= frame.e_par * (along - hold);
+            }
+        }
 
         // The braking cap along the travel axis.
         let mut braking = false;

@@ -106,68 +106,159 @@ pub fn speed_cap_mps(
     finish.max(stop_speed_mps(stop_dist_m, decel_mps2, lag_s))
 }
 
-/// The sideways speed a side-step of `dist_m` needs to finish within `time_s`,
-/// starting at `start_speed_mps` toward the side and accelerating at
-/// `accel_mps2`: never below `min_speed_mps` (V_m, the paper's speed), never
-/// above `max_speed_mps`, m/s.
-///
-/// It is the smallest V with [`side_step_time_s`]`(dist, u, V, a) <= time_s`:
-/// `V = a (t + u/a - sqrt((t + u/a)^2 - 2 (L + u^2/(2a)) / a))`. When even a
-/// side-step that only accelerates cannot finish in time, it is the speed such
-/// a side-step reaches at the goal, `sqrt(u^2 + 2 a L)` (a higher one would
-/// not come sooner): the braking cap then makes up the difference.
+/// The time constant of a vehicle whose velocity follows a setpoint step from
+/// `start_speed_mps` to `setpoint_mps` (s): its own lag `tau_s`, or longer when
+/// the step is larger than `accel_mps2` allows within `tau_s`.
 ///
 /// ```
-/// use escapefield_onboard::planner::escape::{side_step_time_s, urgent_speed_mps};
-/// // 5.8 m in 3 s from standing at 8 m/s^2: V_m = 5 m/s does it (1.47 s).
-/// assert_eq!(urgent_speed_mps(5.8, 0.0, 8.0, 3.0, 5.0, 25.0), 5.0);
-/// // In 1.3 s it takes 6.5 m/s ...
-/// let v = urgent_speed_mps(5.8, 0.0, 8.0, 1.3, 5.0, 25.0);
-/// assert!((side_step_time_s(5.8, 0.0, v, 8.0) - 1.3).abs() < 1e-9);
-/// assert!((v - 6.480_816).abs() < 1e-6);
-/// // ... and no speed does it in 1.1 s: the one reached accelerating all the way, 9.6 m/s.
-/// let v = urgent_speed_mps(5.8, 0.0, 8.0, 1.1, 5.0, 25.0);
-/// assert!((v - (2.0f64 * 8.0 * 5.8).sqrt()).abs() < 1e-9);
+/// use escapefield_onboard::planner::escape::lag_time_constant_s;
+/// assert_eq!(lag_time_constant_s(5.0, 4.0, 0.5, 8.0), 0.5);   // a small step: the lag
+/// assert_eq!(lag_time_constant_s(10.0, 0.0, 0.5, 8.0), 1.25); // 10 m/s at 8 m/s^2
 /// ```
-pub fn urgent_speed_mps(
+pub fn lag_time_constant_s(
+    setpoint_mps: f64,
+    start_speed_mps: f64,
+    tau_s: f64,
+    accel_mps2: f64,
+) -> f64 {
+    let tau = if tau_s.is_finite() {
+        tau_s.max(0.0)
+    } else {
+        0.0
+    };
+    let step = (setpoint_mps - start_speed_mps).abs();
+    if positive(accel_mps2) && step.is_finite() {
+        tau.max(step / accel_mps2)
+    } else {
+        tau
+    }
+}
+
+/// How far a vehicle moves in `t_s` along an axis when its velocity there
+/// starts at `start_speed_mps` and follows the setpoint `setpoint_mps` as a first-order
+/// lag of time constant `tau_s`: `c t + (u - c) tau (1 - exp(-t / tau))`, m.
+///
+/// ```
+/// use escapefield_onboard::planner::escape::lagged_distance_m;
+/// // From standing toward 5 m/s with tau 0.5 s: 1 s covers 5 - 2.5 (1 - e^-2) = 2.84 m.
+/// let d = lagged_distance_m(5.0, 0.0, 0.5, 1.0);
+/// assert!((d - (5.0 - 2.5 * (1.0 - (-2.0f64).exp()))).abs() < 1e-12);
+/// assert_eq!(lagged_distance_m(5.0, 5.0, 0.5, 1.0), 5.0); // no lag at the setpoint
+/// ```
+pub fn lagged_distance_m(setpoint_mps: f64, start_speed_mps: f64, tau_s: f64, t_s: f64) -> f64 {
+    if !positive(t_s) {
+        return 0.0;
+    }
+    let k = if tau_s > 0.0 {
+        tau_s * (1.0 - (-t_s / tau_s).exp())
+    } else {
+        0.0
+    };
+    setpoint_mps * t_s + (start_speed_mps - setpoint_mps) * k
+}
+
+/// The setpoint (m/s) with which such a vehicle ([`lagged_distance_m`], its time
+/// constant from [`lag_time_constant_s`]) covers `dist_m` in exactly `t_s`,
+/// starting at `start_speed_mps`; 0 for no distance, infinite for no time or
+/// when no setpoint within 100 m/s of the start can do it (the acceleration
+/// limit). May be below the start speed, or negative (coasting alone carries
+/// the vehicle too far).
+///
+/// ```
+/// use escapefield_onboard::planner::escape::{
+///     lag_time_constant_s, lagged_distance_m, setpoint_to_cover_mps,
+/// };
+/// let c = setpoint_to_cover_mps(2.84, 0.0, 1.0, 0.5, 8.0);
+/// let tau = lag_time_constant_s(c, 0.0, 0.5, 8.0);
+/// assert!((lagged_distance_m(c, 0.0, tau, 1.0) - 2.84).abs() < 1e-6);
+/// // 4 m in 1 s from standing at 8 m/s^2 is more than the acceleration allows.
+/// assert_eq!(setpoint_to_cover_mps(4.1, 0.0, 1.0, 0.5, 8.0), f64::INFINITY);
+/// ```
+pub fn setpoint_to_cover_mps(
     dist_m: f64,
     start_speed_mps: f64,
+    t_s: f64,
+    tau_s: f64,
     accel_mps2: f64,
-    time_s: f64,
-    min_speed_mps: f64,
-    max_speed_mps: f64,
 ) -> f64 {
-    let v_min = if min_speed_mps.is_finite() {
-        min_speed_mps.max(0.0)
-    } else {
-        0.0
-    };
-    let v_max = if max_speed_mps.is_finite() {
-        max_speed_mps.max(v_min)
-    } else {
-        v_min
-    };
-    if !(dist_m > 0.0) || !dist_m.is_finite() || !positive(accel_mps2) || accel_mps2.is_infinite() {
-        return v_min;
+    if !positive(dist_m) {
+        return 0.0;
     }
-    let a = accel_mps2;
+    if !positive(t_s) || dist_m.is_infinite() {
+        return f64::INFINITY;
+    }
+    if t_s.is_infinite() {
+        return 0.0;
+    }
     let u = if start_speed_mps.is_finite() {
-        start_speed_mps.clamp(0.0, v_max)
+        start_speed_mps
     } else {
         0.0
     };
-    if side_step_time_s(dist_m, u, v_min, a) <= time_s {
-        return v_min;
+    let covered =
+        |c: f64| lagged_distance_m(c, u, lag_time_constant_s(c, u, tau_s, accel_mps2), t_s);
+    let (mut lo, mut hi) = (u - SETPOINT_SEARCH_MPS, u + SETPOINT_SEARCH_MPS);
+    if covered(hi) < dist_m {
+        return f64::INFINITY;
     }
-    // The speed an accelerate-only side-step reaches at the goal.
-    let v_reach = (u * u + 2.0 * a * dist_m).sqrt();
-    let t = if time_s.is_finite() { time_s } else { 0.0 };
-    let b = t + u / a;
-    let disc = b * b - 2.0 * (dist_m + u * u / (2.0 * a)) / a;
-    let v = if disc >= 0.0 && t > 0.0 {
-        (a * (b - disc.sqrt())).min(v_reach)
+    if covered(lo) >= dist_m {
+        return lo;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if covered(mid) >= dist_m {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
+}
+
+/// How far from the start speed [`setpoint_to_cover_mps`] looks, m/s.
+const SETPOINT_SEARCH_MPS: f64 = 100.0;
+
+/// The time (s) such a vehicle takes to cover `dist_m` with the setpoint
+/// `setpoint_mps`, starting at `start_speed_mps` (see [`setpoint_to_cover_mps`]);
+/// 0 for no distance, infinite when it never gets there (no positive setpoint).
+///
+/// ```
+/// use escapefield_onboard::planner::escape::time_to_cover_s;
+/// let t = time_to_cover_s(2.84, 0.0, 5.0, 0.5, 100.0);
+/// assert!((t - 1.0).abs() < 1e-2);
+/// assert_eq!(time_to_cover_s(1.0, 0.0, 0.0, 0.5, 8.0), f64::INFINITY);
+/// ```
+pub fn time_to_cover_s(
+    dist_m: f64,
+    start_speed_mps: f64,
+    setpoint_mps: f64,
+    tau_s: f64,
+    accel_mps2: f64,
+) -> f64 {
+    if !positive(dist_m) {
+        return 0.0;
+    }
+    if !positive(setpoint_mps) || !dist_m.is_finite() || !setpoint_mps.is_finite() {
+        return f64::INFINITY;
+    }
+    let u = if start_speed_mps.is_finite() {
+        start_speed_mps
     } else {
-        v_reach
+        0.0
     };
-    v.clamp(v_min, v_max)
+    let tau = lag_time_constant_s(setpoint_mps, u, tau_s, accel_mps2);
+    // D(t) >= c t - |u - c| tau: the time is below (dist + |u - c| tau) / c.
+    let (mut lo, mut hi) = (
+        0.0,
+        (dist_m + (u - setpoint_mps).abs() * tau) / setpoint_mps,
+    );
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if lagged_distance_m(setpoint_mps, u, tau, mid) >= dist_m {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
 }

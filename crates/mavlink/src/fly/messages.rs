@@ -1,0 +1,300 @@
+//! `fly`'s handling of the messages it receives: the autopilot's state,
+//! origin, sensors and mode; the GME's reports; everything else counted.
+
+use super::*;
+
+impl Fly<'_> {
+    pub(super) fn handle(&mut self, f: Frame) {
+        let m = &self.cfg.mavlink;
+        if f.system_id == m.system_id && f.component_id == m.component_id {
+            return; // our own messages echoed by a router
+        }
+        if self.ap.is_none() {
+            if let MavMessage::HEARTBEAT(hb) = &f.msg {
+                self.maybe_autopilot(&f, hb);
+            }
+            if self.ap.is_none() {
+                self.counters.before_autopilot += 1;
+                return;
+            }
+        }
+        let Some(ap) = self.ap else { return };
+        let gme_ok_ft = m.gme_source != GmeSource::GlobalPositionInt;
+        let gme_ok_gpi = m.gme_source != GmeSource::FollowTarget;
+        if let MavMessage::FOLLOW_TARGET(ft) = &f.msg {
+            if gme_ok_ft {
+                match &self.origin {
+                    Some(o) => {
+                        if let Some(fix) = gme_from_follow_target(ft, o) {
+                            self.gme_fix(fix);
+                        }
+                    }
+                    None => self.counters.gme_without_origin += 1,
+                }
+            } else {
+                self.counters.unused += 1;
+            }
+            return;
+        }
+        if f.system_id == m.gme_system_id && f.system_id != ap.system_id {
+            match &f.msg {
+                MavMessage::GLOBAL_POSITION_INT(g) if gme_ok_gpi => match &self.origin {
+                    Some(o) => {
+                        if let Some(fix) = gme_from_global_position(g, o) {
+                            self.gme_fix(fix);
+                        }
+                    }
+                    None => self.counters.gme_without_origin += 1,
+                },
+                _ => self.counters.unused += 1,
+            }
+            return;
+        }
+        if f.system_id != ap.system_id {
+            self.counters.foreign += 1;
+            return;
+        }
+        let from_autopilot = f.component_id == ap.component_id;
+        match &f.msg {
+            MavMessage::HEARTBEAT(hb) if from_autopilot => self.heartbeat(hb),
+            MavMessage::LOCAL_POSITION_NED(lp) if from_autopilot => {
+                let t = f64::from(lp.time_boot_ms) * 1e-3;
+                self.clock(t);
+                let yaw = self.attitude.map_or(0.0, |(_, q)| yaw_of(q));
+                if let Some(s) = vehicle_state(lp, yaw) {
+                    self.counters.states += 1;
+                    self.state = Some(s);
+                    self.state_wall = Some(Instant::now());
+                    if self.fs.state_lost {
+                        self.fs.state_lost = false;
+                        self.activate = true;
+                        self.event("vehicle state back: resuming".into());
+                    }
+                    let q = self
+                        .attitude
+                        .map_or(DQuat::from_rotation_z(yaw), |(_, q)| q);
+                    self.poses.push(Pose {
+                        t_s: s.t_s,
+                        pos_m: s.pos_m,
+                        world_from_body: q,
+                    });
+                    self.clouds.on_state(s.t_s);
+                    self.maybe_tick(s.t_s);
+                }
+            }
+            MavMessage::ATTITUDE(a) if from_autopilot => {
+                let t = f64::from(a.time_boot_ms) * 1e-3;
+                let (r, p, y) = (f64::from(a.roll), f64::from(a.pitch), f64::from(a.yaw));
+                if r.is_finite() && p.is_finite() && y.is_finite() {
+                    self.clock(t);
+                    self.attitude = Some((t, world_from_body(r, p, y)));
+                }
+            }
+            MavMessage::GPS_GLOBAL_ORIGIN(o) => {
+                let g = LatLonAlt::from_int(o.latitude, o.longitude, o.altitude);
+                if g.is_valid() {
+                    let new = LocalOrigin::new(g);
+                    if self
+                        .origin
+                        .is_none_or(|old| !self.origin_from_gps || old.origin() != g)
+                    {
+                        let had = self.origin.is_some() && self.origin_from_gps;
+                        self.origin = Some(new);
+                        self.origin_from_gps = true;
+                        self.event(format!(
+                            "local origin {}: {:.7}, {:.7}, {:.2} m (GPS_GLOBAL_ORIGIN)",
+                            if had { "moved" } else { "known" },
+                            g.lat_deg,
+                            g.lon_deg,
+                            g.alt_m
+                        ));
+                    }
+                } else {
+                    self.counters.sensor_rejected += 1;
+                }
+            }
+            MavMessage::HOME_POSITION(h) => {
+                let home_m = ned_to_enu([f64::from(h.x), f64::from(h.y), f64::from(h.z)]);
+                let g = LatLonAlt::from_int(h.latitude, h.longitude, h.altitude);
+                if home_m.is_finite() && g.is_valid() {
+                    self.home_m = Some(home_m);
+                    if self.origin.is_none() {
+                        // The origin is where home's local position points back to.
+                        let at_home = LocalOrigin::new(g);
+                        let o = at_home.to_geodetic(-home_m);
+                        self.origin = Some(LocalOrigin::new(o));
+                        self.event(format!(
+                            "local origin known: {:.7}, {:.7}, {:.2} m (from HOME_POSITION)",
+                            o.lat_deg, o.lon_deg, o.alt_m
+                        ));
+                    }
+                } else {
+                    self.counters.sensor_rejected += 1;
+                }
+            }
+            MavMessage::EXTENDED_SYS_STATE(e) if from_autopilot => {
+                if let Some(ap) = self.ap.as_mut() {
+                    ap.in_air = match e.landed_state {
+                        MavLandedState::MAV_LANDED_STATE_UNDEFINED => None,
+                        MavLandedState::MAV_LANDED_STATE_ON_GROUND => Some(false),
+                        _ => Some(true),
+                    };
+                }
+            }
+            MavMessage::OBSTACLE_DISTANCE(od) => {
+                let now = self.t();
+                let t = boot_time_of_usec(od.time_usec)
+                    .filter(|t| (t - now).abs() <= 5.0)
+                    .unwrap_or(now);
+                match decode_obstacle_distance(od, t) {
+                    Ok(ring) => self.pending_ring = Some(ring),
+                    Err(_) => self.counters.sensor_rejected += 1,
+                }
+            }
+            MavMessage::DISTANCE_SENSOR(ds) => match decode_distance_sensor(ds) {
+                Ok(mut r) => {
+                    let now = self.t();
+                    if (r.t_s - now).abs() > 5.0 {
+                        r.t_s = now;
+                    }
+                    let i = usize::from(r.facing == Facing::Down);
+                    self.vertical[i] = Some(r);
+                }
+                Err(_) => self.counters.sensor_rejected += 1,
+            },
+            MavMessage::OBSTACLE_DISTANCE_3D(p) => {
+                let pose = self.poses.at(f64::from(p.time_boot_ms) * 1e-3);
+                if self.clouds.push(p, pose.as_ref()).is_err() {
+                    self.counters.sensor_rejected += 1;
+                }
+                self.counters.points_out_of_range = self.clouds.out_of_range;
+            }
+            MavMessage::COMMAND_ACK(a) if from_autopilot => {
+                let ours = a.target_system == 0 || a.target_system == self.cfg.mavlink.system_id;
+                let watched = matches!(
+                    a.command,
+                    MavCmd::MAV_CMD_DO_SET_MODE
+                        | MavCmd::MAV_CMD_COMPONENT_ARM_DISARM
+                        | MavCmd::MAV_CMD_NAV_TAKEOFF
+                );
+                if ours && watched && a.result != MavResult::MAV_RESULT_ACCEPTED {
+                    self.event(format!(
+                        "autopilot answered {:?} to {:?}",
+                        a.result, a.command
+                    ));
+                }
+            }
+            MavMessage::STATUSTEXT(s) => {
+                let text = s
+                    .text
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string();
+                if !text.is_empty() {
+                    self.event(format!("autopilot says: {text}"));
+                }
+            }
+            _ => self.counters.unused += 1,
+        }
+    }
+
+    pub(super) fn maybe_autopilot(&mut self, f: &Frame, hb: &HEARTBEAT_DATA) {
+        let m = &self.cfg.mavlink;
+        let fw = match hb.autopilot {
+            MavAutopilot::MAV_AUTOPILOT_PX4 => Some(Firmware::Px4),
+            MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA => Some(Firmware::ArduPilot),
+            _ => None,
+        };
+        let wanted = if m.autopilot_system_id != 0 {
+            f.system_id == m.autopilot_system_id && f.component_id == m.autopilot_component_id
+        } else {
+            f.component_id == m.autopilot_component_id && fw.is_some()
+        };
+        if !wanted {
+            return;
+        }
+        let firmware = fw.unwrap_or(Firmware::Px4);
+        self.ap = Some(Autopilot {
+            system_id: f.system_id,
+            component_id: f.component_id,
+            firmware,
+            armed: hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
+            custom_mode: hb.custom_mode,
+            last_heartbeat: Instant::now(),
+            in_air: None,
+        });
+        self.event(format!(
+            "autopilot found: system {} component {}, {:?}{}, mode {}, {}",
+            f.system_id,
+            f.component_id,
+            firmware,
+            if fw.is_none() {
+                " (assumed: it says neither PX4 nor ArduPilot)"
+            } else {
+                ""
+            },
+            mode_name(firmware, hb.custom_mode),
+            if hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+            {
+                "armed"
+            } else {
+                "disarmed"
+            }
+        ));
+    }
+
+    pub(super) fn heartbeat(&mut self, hb: &HEARTBEAT_DATA) {
+        if let Some(ap) = self.ap.as_mut() {
+            ap.armed = hb
+                .base_mode
+                .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
+            ap.custom_mode = hb.custom_mode;
+            ap.last_heartbeat = Instant::now();
+        }
+        self.engage_step();
+    }
+
+    /// Advances the autopilot clock; a jump back of more than 1 s is a reboot.
+    pub(super) fn clock(&mut self, t_s: f64) {
+        match self.now_s {
+            Some(now) if t_s < now - 1.0 => {
+                self.event(format!(
+                    "autopilot clock went back from {now:.3} s to {t_s:.3} s (reboot?): state, obstacles and GME reset"
+                ));
+                self.now_s = Some(t_s);
+                self.poses = PoseHistory::default();
+                self.next_tick_s = None;
+                self.perception = Perception::new(PerceptionConfig::from_limits(&self.limits));
+                self.estimator = GmeEstimator::new(*self.estimator.config());
+                self.last_obstacle_s = None;
+                self.activate = true;
+            }
+            Some(now) if t_s <= now => {}
+            _ => self.now_s = Some(t_s),
+        }
+    }
+
+    pub(super) fn gme_fix(&mut self, fix: GmeFix) {
+        let now = self.t();
+        let plausible = fix.t_msg_s <= now + 0.5 && fix.t_msg_s >= now - 10.0;
+        let t_s = match self.cfg.mavlink.gme_timestamps {
+            GmeTimestamps::Message => fix.t_msg_s,
+            GmeTimestamps::Arrival => now,
+            GmeTimestamps::Auto if plausible => fix.t_msg_s,
+            GmeTimestamps::Auto => now,
+        };
+        if t_s == now && fix.t_msg_s != now {
+            self.counters.gme_arrival_stamped += 1;
+        }
+        self.counters.gme_reports += 1;
+        self.estimator.push(GmeReport {
+            t_s,
+            pos_m: fix.pos_m,
+        });
+    }
+}

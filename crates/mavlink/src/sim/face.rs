@@ -1,0 +1,550 @@
+//! The loop of `sim --mavlink`: per physics step, what the autopilot sends,
+//! what comes in until the wall time of the next step (or, in lockstep, the
+//! companion's setpoint), then the step under the mode's velocity command.
+
+use std::time::{Duration, Instant};
+
+use escapefield_onboard::follow::follow_point;
+use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
+use escapefield_scenario::{Scenario, SensorKind};
+use escapefield_sim::log::{LogRow, RunLog};
+use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
+use escapefield_vehicle::VelocityCommand;
+use glam::DVec3;
+use mavlink::dialects::ardupilotmega::{
+    MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
+};
+
+use super::autopilot::{Autopilot, Mode, Request};
+use super::sensors::{self, Thinning};
+use super::telemetry;
+use super::{SimArgs, SimFaceError, SimOutcome};
+use crate::codec::{Decoder, Encoder, Frame, Msg};
+use crate::geodetic::{LatLonAlt, LocalOrigin};
+use crate::link::Link;
+use crate::modes::COMP_ID_AUTOPILOT;
+
+/// Lockstep waits at most this long (wall clock) for a setpoint, then runs on.
+const LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(500);
+/// Lockstep polls the link in slices of this length.
+const POLL_SLICE: Duration = Duration::from_micros(500);
+/// Frames are packed into datagrams of at most this many bytes.
+const DATAGRAM_BYTES: usize = 1400;
+
+/// Frames waiting to go out, flushed per step.
+struct Outbox {
+    ap: Encoder,
+    gme: Encoder,
+    buf: Vec<u8>,
+    frame: Vec<u8>,
+    datagram: bool,
+}
+
+impl Outbox {
+    fn push(&mut self, link: &mut Link, msg: &Msg, from_gme: bool) {
+        self.frame.clear();
+        if from_gme {
+            self.gme.encode_into(msg, &mut self.frame);
+        } else {
+            self.ap.encode_into(msg, &mut self.frame);
+        }
+        if self.buf.len() + self.frame.len() > DATAGRAM_BYTES || !self.datagram {
+            self.flush(link);
+        }
+        self.buf.extend_from_slice(&self.frame);
+    }
+
+    fn flush(&mut self, link: &mut Link) {
+        if !self.buf.is_empty() {
+            link.send(&self.buf);
+            self.buf.clear();
+        }
+    }
+}
+
+/// The simulated autopilot with its world, link and log.
+pub(super) struct Face<'a> {
+    scenario: &'a Scenario,
+    args: &'a SimArgs,
+    link: Link,
+    out: Outbox,
+    decoder: Decoder,
+    sim: Simulation,
+    ap: Autopilot,
+    origin: LocalOrigin,
+    start_m: DVec3,
+    thinning: Thinning,
+    three_d: bool,
+    wall0: Instant,
+    /// Wall time spent waiting in lockstep (the schedule moves by it).
+    paused: Duration,
+    boot_step: u64,
+    /// Boot step of the first arming: the scenario's t = 0.
+    start_step: Option<u64>,
+    total_steps: u64,
+    plan_every: u64,
+    state_every: u64,
+    control_period_s: f64,
+    last_state_s: f64,
+    gave_up_at_stamp_s: Option<f64>,
+    rows: Vec<LogRow>,
+    events: Vec<(f64, String)>,
+    peers: Vec<(u8, u8)>,
+    last_reported_behind_s: f64,
+}
+
+impl<'a> Face<'a> {
+    /// The autopilot of `scenario` on the (open) `link`, landed and disarmed at boot time 0.
+    pub(super) fn new(scenario: &'a Scenario, args: &'a SimArgs, link: Link) -> Face<'a> {
+        let [lat, lon, alt] = scenario.world.origin_lat_lon_alt;
+        let sim = Simulation::new(scenario);
+        let start_m = sim.truth().pos_m;
+        let scan_hz = scenario.sensor.rate_hz.max(1e-3);
+        let dur_s = args.duration_s.unwrap_or(scenario.duration_s).max(0.0);
+        let plan_every = steps_per(scenario.drone.control_rate_hz);
+        let total_steps = (dur_s / PHYSICS_DT_S).round() as u64;
+        Face {
+            scenario,
+            args,
+            out: Outbox {
+                ap: Encoder::new(args.system_id, COMP_ID_AUTOPILOT),
+                gme: Encoder::new(args.gme_system_id, COMP_ID_AUTOPILOT),
+                buf: Vec::with_capacity(DATAGRAM_BYTES),
+                frame: Vec::with_capacity(300),
+                datagram: link.is_datagram(),
+            },
+            link,
+            decoder: Decoder::new(),
+            ap: Autopilot::new(args.system_id, args.of_loss_s, start_m),
+            sim,
+            origin: LocalOrigin::new(LatLonAlt {
+                lat_deg: lat,
+                lon_deg: lon,
+                alt_m: alt,
+            }),
+            start_m,
+            thinning: Thinning {
+                azimuth_stride: args.points_azimuth_stride.max(1),
+                ring_stride: args.points_ring_stride.max(1),
+                max_points: if args.points_per_second > 0.0 {
+                    (args.points_per_second / scan_hz).floor().max(1.0) as usize
+                } else {
+                    0
+                },
+            },
+            three_d: scenario.sensor.kind == SensorKind::Lidar,
+            wall0: Instant::now(),
+            paused: Duration::ZERO,
+            boot_step: 0,
+            start_step: None,
+            total_steps,
+            plan_every,
+            state_every: steps_per(args.state_rate_hz),
+            control_period_s: 1.0 / scenario.drone.control_rate_hz.max(1e-3),
+            last_state_s: 0.0,
+            gave_up_at_stamp_s: None,
+            rows: Vec::with_capacity((total_steps / plan_every + 2) as usize),
+            events: Vec::new(),
+            peers: Vec::new(),
+            last_reported_behind_s: 0.0,
+        }
+    }
+
+    /// What the 3-D lidar's points are thinned to, for the start-up line.
+    pub(super) fn describe(&self) -> String {
+        let s = &self.scenario.sensor;
+        if !self.three_d {
+            return String::new();
+        }
+        let t = &self.thinning;
+        format!(
+            "; OBSTACLE_DISTANCE_3D lattice: azimuth every {} deg, elevation {} to {} every {} deg, at most {} points per scan (set fly's [obstacle_3d] to match)",
+            s.azimuth_step_deg * t.azimuth_stride as f64,
+            s.elevation_deg[0].min(s.elevation_deg[1]),
+            s.elevation_deg[0].max(s.elevation_deg[1]),
+            s.elevation_step_deg * t.ring_stride as f64,
+            if t.max_points == 0 {
+                "unlimited".to_string()
+            } else {
+                t.max_points.to_string()
+            },
+        )
+    }
+
+    fn boot_s(&self) -> f64 {
+        self.boot_step as f64 * PHYSICS_DT_S
+    }
+
+    fn event(&mut self, text: String) {
+        let t = self.boot_s();
+        if !self.args.quiet {
+            eprintln!("[sim t={t:.3} s] {text}");
+        }
+        self.events.push((t, text));
+    }
+
+    fn push(&mut self, msg: &Msg) {
+        self.out.push(&mut self.link, msg, false);
+    }
+
+    fn push_gme(&mut self, msg: &Msg) {
+        self.out.push(&mut self.link, msg, true);
+    }
+
+    fn heartbeat(&mut self) {
+        let status = if self.ap.armed {
+            MavState::MAV_STATE_ACTIVE
+        } else {
+            MavState::MAV_STATE_STANDBY
+        };
+        let hb = telemetry::heartbeat(
+            MavType::MAV_TYPE_QUADROTOR,
+            MavAutopilot::MAV_AUTOPILOT_PX4,
+            self.ap.base_mode(),
+            self.ap.mode.custom_mode(),
+            status,
+        );
+        self.push(&hb);
+        self.ap.changed = false;
+    }
+
+    /// Runs until the scenario's end or its first collision.
+    pub(super) fn run(mut self) -> Result<SimOutcome, SimFaceError> {
+        loop {
+            self.emit();
+            let was_armed = self.ap.armed;
+            self.receive();
+            if self.start_step.is_none() {
+                if self.ap.armed && !was_armed {
+                    // The scenario starts now: its t = 0 is this boot time.
+                    self.start_step = Some(self.boot_step);
+                    let e = format!(
+                        "scenario `{}` starts (t = 0) at boot time {:.3} s",
+                        self.scenario.name,
+                        self.boot_s()
+                    );
+                    self.event(e);
+                    // Send the scenario's t = 0 (reports, scan, state) before stepping.
+                    continue;
+                }
+                if self.wall0.elapsed().as_secs_f64() > self.args.wait_arm_s {
+                    return Err(SimFaceError::NotArmed(self.args.wait_arm_s));
+                }
+                self.boot_step += 1;
+                continue;
+            }
+            if !self.step() {
+                break;
+            }
+        }
+        let start_boot_s = self.start_step.unwrap_or(0) as f64 * PHYSICS_DT_S;
+        Ok(SimOutcome {
+            log: RunLog {
+                scenario: self.scenario.clone(),
+                planner: "mavlink".to_string(),
+                rows: self.rows,
+                collision: self.sim.collision(),
+                end_s: self.sim.t_s(),
+            },
+            autopilot: self.ap.counters,
+            decode: self.decoder.counters(),
+            events: self.events,
+            start_boot_s,
+            wall_s: self.wall0.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Everything the autopilot (and the GME's tracker) sends at this step.
+    fn emit(&mut self) {
+        let boot_s = self.boot_s();
+        let boot_ms = (boot_s * 1000.0).round() as u32;
+        let boot_us = (boot_s * 1e6).round() as u64;
+        let truth = self.sim.truth();
+        let yaw = self.sim.yaw_rad();
+        if let Some(start) = self.start_step {
+            self.emit_world(start, boot_ms, boot_us);
+        }
+        let local_step = self
+            .start_step
+            .map_or(self.boot_step, |s| self.boot_step - s);
+        if local_step.is_multiple_of(self.state_every) {
+            self.last_state_s = boot_s;
+            self.push(&telemetry::attitude(&truth, boot_ms));
+            self.push(&telemetry::local_position_ned(&truth, boot_ms));
+        }
+        let b = self.boot_step;
+        if b.is_multiple_of(steps_per(10.0)) {
+            let o = self.origin;
+            let g = telemetry::global_position_int(
+                &o,
+                truth.pos_m,
+                truth.vel_mps,
+                Some(yaw),
+                self.start_m.z,
+                boot_ms,
+            );
+            self.push(&g);
+        }
+        if b.is_multiple_of(steps_per(1.0)) || self.ap.changed {
+            self.heartbeat();
+        }
+        if b.is_multiple_of(steps_per(1.0)) {
+            self.push_gme(&telemetry::heartbeat(
+                MavType::MAV_TYPE_GROUND_ROVER,
+                MavAutopilot::MAV_AUTOPILOT_INVALID,
+                MavModeFlag::empty(),
+                0,
+                MavState::MAV_STATE_ACTIVE,
+            ));
+            let landed = self.ap.landed(truth.pos_m);
+            self.push(&telemetry::extended_sys_state(landed));
+            self.push(&telemetry::sys_status());
+        }
+        if b.is_multiple_of(steps_per(0.5)) {
+            let o = self.origin;
+            self.push(&telemetry::gps_global_origin(&o, boot_us));
+            self.push(&telemetry::home_position(&o, self.start_m, boot_us));
+        }
+        self.out.flush(&mut self.link);
+    }
+
+    /// The GME's reports that arrived and the lidar scan if one is due, once the scenario runs.
+    fn emit_world(&mut self, start_step: u64, boot_ms: u32, boot_us: u64) {
+        let o = self.origin;
+        for r in self.sim.poll_reports() {
+            let t_ms = ((start_step as f64 * PHYSICS_DT_S + r.t_fix_s) * 1000.0)
+                .round()
+                .max(0.0);
+            self.push_gme(&telemetry::follow_target(&o, r.pos_m, t_ms as u64));
+            self.push_gme(&telemetry::global_position_int(
+                &o,
+                r.pos_m,
+                DVec3::ZERO,
+                None,
+                0.0,
+                t_ms as u32,
+            ));
+        }
+        if !self.sim.scan_due() {
+            return;
+        }
+        let Some(scan) = self.sim.scan() else { return };
+        let truth = self.sim.truth();
+        let q = truth.world_from_body;
+        if self.three_d {
+            let pts = sensors::thin_scan(&scan, q, &self.thinning);
+            for m in sensors::obstacle_distance_3d(&pts, scan.max_range_m, boot_ms) {
+                self.push(&m);
+            }
+        } else {
+            let vertical = sensors::vertical_distance_sensors(
+                self.sim.world(),
+                truth.pos_m,
+                q,
+                scan.max_range_m,
+                boot_ms,
+            );
+            for m in vertical {
+                self.push(&m);
+            }
+            self.push(&sensors::obstacle_distance(&scan, q, boot_us));
+        }
+    }
+
+    /// Whether lockstep holds the clock for the companion's setpoint now.
+    fn behind_companion(&self) -> bool {
+        self.args.lockstep
+            && self.start_step.is_some()
+            && self.ap.armed
+            && self.ap.mode == Mode::Offboard
+            && self.ap.setpoint.is_some_and(|sp| {
+                sp.stamp_s <= self.last_state_s - self.control_period_s + 1e-6
+                    && self.gave_up_at_stamp_s.is_none_or(|g| sp.stamp_s > g)
+            })
+    }
+
+    /// Takes in what comes until the wall time of the next step (in
+    /// lockstep, also until the companion has answered the latest tick).
+    fn receive(&mut self) {
+        let deadline = self.wall0
+            + self.paused
+            + Duration::from_secs_f64(
+                (self.boot_step + 1) as f64 * PHYSICS_DT_S / self.args.speed_factor,
+            );
+        let wait_started = Instant::now();
+        loop {
+            let now = Instant::now();
+            let mut waiting = self.behind_companion();
+            if waiting && now.duration_since(wait_started) >= LOCKSTEP_TIMEOUT {
+                // The companion does not answer: run free until its next setpoint.
+                self.gave_up_at_stamp_s = self.ap.setpoint.map(|sp| sp.stamp_s);
+                self.event(
+                    "lockstep: no setpoint within 0.5 s (wall clock); running free until the next one"
+                        .to_string(),
+                );
+                waiting = false;
+            }
+            let timeout = if waiting {
+                POLL_SLICE
+            } else {
+                deadline.saturating_duration_since(now)
+            };
+            let datagram = self.link.is_datagram();
+            let bytes = self.link.recv(timeout).to_vec();
+            if bytes.is_empty() {
+                if Instant::now() >= deadline && !waiting {
+                    break;
+                }
+                continue;
+            }
+            for f in self.decoder.decode(&bytes, datagram) {
+                self.handle(&f);
+            }
+            if self.ap.changed {
+                self.heartbeat();
+            }
+            self.out.flush(&mut self.link);
+        }
+        let drained: Vec<String> = self.ap.events.drain(..).collect();
+        for e in drained {
+            self.push(&telemetry::statustext(MavSeverity::MAV_SEVERITY_INFO, &e));
+            self.event(e);
+        }
+        self.out.flush(&mut self.link);
+        let waited = wait_started.elapsed();
+        let planned = deadline.saturating_duration_since(wait_started);
+        if self.args.lockstep && waited > planned + Duration::from_millis(1) {
+            self.paused += waited - planned;
+        }
+    }
+
+    /// Handles one message from a peer.
+    fn handle(&mut self, f: &Frame) {
+        let own = f.component_id == COMP_ID_AUTOPILOT
+            && (f.system_id == self.args.system_id || f.system_id == self.args.gme_system_id);
+        if own {
+            return;
+        }
+        let from = (f.system_id, f.component_id);
+        if matches!(f.msg, MavMessage::HEARTBEAT(_)) && !self.peers.contains(&from) {
+            self.peers.push(from);
+            self.event(format!(
+                "peer system {} component {} connected",
+                from.0, from.1
+            ));
+        }
+        let t_s = self.boot_s();
+        let truth = self.sim.truth();
+        let yaw = self.sim.yaw_rad();
+        let origin_alt_m = self.origin.origin().alt_m;
+        let ours = |target: u8| target == 0 || target == self.args.system_id;
+        let (ack, request) = match &f.msg {
+            MavMessage::SET_POSITION_TARGET_LOCAL_NED(m) => {
+                self.ap.setpoint(m, t_s);
+                return;
+            }
+            MavMessage::COMMAND_LONG(m) if ours(m.target_system) => {
+                let p = [
+                    m.param1, m.param2, m.param3, m.param4, m.param5, m.param6, m.param7,
+                ];
+                self.ap
+                    .command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m)
+            }
+            MavMessage::COMMAND_INT(m) if ours(m.target_system) => {
+                let p = [
+                    m.param1, m.param2, m.param3, m.param4, m.x as f32, m.y as f32, m.z,
+                ];
+                self.ap
+                    .command(m.command, p, from, t_s, truth.pos_m, yaw, origin_alt_m)
+            }
+            #[allow(deprecated)]
+            MavMessage::SET_MODE(m) if m.target_system == self.args.system_id => {
+                self.ap
+                    .set_mode_message(m.custom_mode, t_s, truth.pos_m, yaw);
+                return;
+            }
+            _ => return,
+        };
+        self.push(&ack);
+        if let Request::Message(id) = request {
+            let o = self.origin;
+            let t_us = (t_s * 1e6).round() as u64;
+            match id {
+                49 => self.push(&telemetry::gps_global_origin(&o, t_us)),
+                242 => self.push(&telemetry::home_position(&o, self.start_m, t_us)),
+                148 => self.push(&telemetry::autopilot_version()),
+                245 => {
+                    let landed = self.ap.landed(truth.pos_m);
+                    self.push(&telemetry::extended_sys_state(landed));
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// The log row of now, with the command in force.
+    fn row(&mut self, cmd: &VelocityCommand) -> LogRow {
+        let truth = self.sim.truth();
+        let g = self.sim.gme_state();
+        LogRow {
+            t_s: self.sim.t_s(),
+            pos_m: truth.pos_m,
+            vel_mps: truth.vel_mps,
+            yaw_rad: self.sim.yaw_rad(),
+            cmd_vel_mps: cmd.vel_mps,
+            forces: Forces::default(),
+            escape_case: EscapeCase::None,
+            escape_side: Side::None,
+            status: Status::Following,
+            gme_pos_m: g.pos_m,
+            gme_vel_mps: g.vel_mps,
+            gme_heading_rad: g.heading_rad,
+            follow_m: follow_point(g.pos_m, g.heading_rad, self.scenario.follow.offset_m),
+            clearance_m: self.sim.take_min_clearance(),
+            planner_step_us: 0.0,
+        }
+    }
+
+    /// One physics step under the mode's command; false at the end of the
+    /// scenario or at its first collision.
+    fn step(&mut self) -> bool {
+        let truth = self.sim.truth();
+        let command = self
+            .ap
+            .velocity_command(self.boot_s(), truth.pos_m, self.sim.yaw_rad());
+        let k = self.sim.steps();
+        if k.is_multiple_of(self.plan_every) {
+            let r = self.row(&command);
+            self.rows.push(r);
+        }
+        if k >= self.total_steps {
+            return false;
+        }
+        if self.sim.step(&command).is_some() {
+            let r = self.row(&command);
+            self.rows.push(r);
+            if let Some(c) = self.sim.collision() {
+                let e = format!("collision at t = {:.2} s with {:?}", c.t_s, c.with);
+                self.push(&telemetry::statustext(
+                    MavSeverity::MAV_SEVERITY_EMERGENCY,
+                    &e,
+                ));
+                self.out.flush(&mut self.link);
+                self.event(e);
+            }
+            return false;
+        }
+        self.boot_step += 1;
+        let behind = self.wall0.elapsed().as_secs_f64()
+            - self.paused.as_secs_f64()
+            - self.boot_s() / self.args.speed_factor;
+        if behind > self.last_reported_behind_s + 1.0 && !self.args.quiet {
+            let speed = self.args.speed_factor;
+            self.event(format!(
+                "running {behind:.1} s behind the wall clock at {speed}x: the machine cannot keep up"
+            ));
+            self.last_reported_behind_s = behind;
+        }
+        true
+    }
+}
