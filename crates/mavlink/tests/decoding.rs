@@ -442,3 +442,59 @@ fn config_keys_are_checked_with_their_place() {
         );
     }
 }
+
+#[test]
+fn tcp_and_udp_links_carry_frames_both_ways() {
+    use escapefield_mavlink::link::Link;
+    use std::time::Duration;
+    let mut enc = Encoder::new(1, 1);
+    let frame = enc.encode(&attitude(77));
+    for (server_url, client_url) in [
+        ("tcpin:127.0.0.1:{p}", "tcpout:127.0.0.1:{p}"),
+        ("udpin:127.0.0.1:{p}", "udpout:127.0.0.1:{p}"),
+    ] {
+        let port = if server_url.starts_with("tcp") {
+            std::net::TcpListener::bind("127.0.0.1:0")
+                .expect("tcp")
+                .local_addr()
+                .expect("addr")
+                .port()
+        } else {
+            std::net::UdpSocket::bind("127.0.0.1:0")
+                .expect("udp")
+                .local_addr()
+                .expect("addr")
+                .port()
+        };
+        let mut server = Link::open(&server_url.replace("{p}", &port.to_string())).expect("server");
+        let mut client = Link::open(&client_url.replace("{p}", &port.to_string())).expect("client");
+        // The client speaks first (a UDP or TCP server learns its peer from it).
+        let mut got = Vec::new();
+        for _ in 0..200 {
+            client.send(&frame);
+            got.extend_from_slice(server.recv(Duration::from_millis(5)));
+            if !got.is_empty() {
+                break;
+            }
+        }
+        let mut d = Decoder::new();
+        let frames = d.decode(&got, server.is_datagram());
+        assert!(
+            !frames.is_empty() && frames[0].msg == attitude(77),
+            "{server_url}: {got:?}"
+        );
+        assert!(server.has_peer());
+        assert!(server.send(&frame), "{server_url}: reply");
+        let mut back = Vec::new();
+        for _ in 0..200 {
+            back.extend_from_slice(client.recv(Duration::from_millis(5)));
+            if back.len() >= frame.len() {
+                break;
+            }
+        }
+        assert_eq!(
+            Decoder::new().decode(&back, client.is_datagram())[0].msg,
+            attitude(77)
+        );
+    }
+}
