@@ -90,11 +90,12 @@ fn px4_arm_and_takeoff_streams_a_second_then_offboard_then_arms_and_climbs() {
         .any(|(_, s)| s.vz < -1.0);
     assert!(climbing, "climbs after arming");
     assert!(m.pos_m.z > 3.0, "the vehicle rose to {:.1} m", m.pos_m.z);
-    // 20 Hz of the autopilot's clock.
+    // 20 Hz or more of the autopilot's clock: the planner's 20 Hz ticks, each
+    // repeated at most once half a period later while state messages come faster.
     let stamps: Vec<u32> = setpoints.iter().map(|(_, s)| s.time_boot_ms).collect();
     let span = f64::from(stamps[stamps.len() - 1] - stamps[0]) * 1e-3;
     let rate = (stamps.len() - 1) as f64 / span;
-    assert!((19.5..=20.5).contains(&rate), "setpoint rate {rate:.2} Hz");
+    assert!((19.5..=41.0).contains(&rate), "setpoint rate {rate:.2} Hz");
     m.take_over();
     let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
     assert!(matches!(out.stop, StopReason::ModeLeft { .. }));

@@ -159,6 +159,7 @@ struct Fly<'a> {
     next_tick_s: Option<f64>,
     period_s: f64,
     last_sp: Setpoint,
+    last_send_s: Option<f64>,
     activate: bool,
     fs: Failsafes,
     counters: FlyCounters,
@@ -234,6 +235,7 @@ impl<'a> Fly<'a> {
             next_tick_s: None,
             period_s,
             last_sp: Setpoint::HOLD,
+            last_send_s: None,
             activate: false,
             fs: Failsafes::default(),
             counters: FlyCounters::default(),
@@ -292,8 +294,10 @@ impl<'a> Fly<'a> {
         }));
     }
 
-    fn send_setpoint(&mut self, sp: &Setpoint) {
-        let Some(ap) = self.ap else { return };
+    /// Sends `sp` as SET_POSITION_TARGET_LOCAL_NED (NED, velocity only or with a
+    /// yaw); false when no autopilot is known yet.
+    fn send_setpoint_message(&mut self, sp: &Setpoint) -> bool {
+        let Some(ap) = self.ap else { return false };
         let v = enu_to_ned(sp.vel_mps);
         let (yaw, mask) = match sp.yaw_rad {
             Some(y) if y.is_finite() => (yaw_enu_to_ned(y) as f32, TYPE_MASK_VELOCITY_YAW),
@@ -319,6 +323,15 @@ impl<'a> Fly<'a> {
             coordinate_frame: MavFrame::MAV_FRAME_LOCAL_NED,
         });
         self.send(&msg);
+        self.last_send_s = Some(self.t());
+        true
+    }
+
+    /// Sends `sp` to the autopilot, and counts it as a planner tick of the stream.
+    fn send_setpoint(&mut self, sp: &Setpoint) {
+        if !self.send_setpoint_message(sp) {
+            return;
+        }
         self.counters.setpoints_sent += 1;
         self.phase_setpoints += 1;
         self.phase_first_sp_s
@@ -354,6 +367,27 @@ impl<'a> Fly<'a> {
     fn maybe_tick(&mut self, t_s: f64) {
         let due = self.next_tick_s.is_none_or(|n| t_s >= n - 1e-6);
         if !due {
+            // Between planner ticks, the last setpoint is repeated once half a
+            // period has passed since it was sent: the stream then stays at
+            // 20 Hz or more at the autopilot when a state message comes late
+            // and a tick has to wait for the next one. The planner still steps
+            // at its own rate, and the stream's rate counts its ticks only.
+            let streaming = matches!(
+                self.phase,
+                Phase::Engaged
+                    | Phase::Streaming { .. }
+                    | Phase::RequestMode { .. }
+                    | Phase::Arming { .. }
+            );
+            if streaming
+                && !self.fs.state_lost
+                && self
+                    .last_send_s
+                    .is_some_and(|t| t_s - t >= 0.5 * self.period_s - 1e-6)
+            {
+                let sp = self.last_sp;
+                self.send_setpoint_message(&sp);
+            }
             return;
         }
         let mut next = self.next_tick_s.unwrap_or(t_s) + self.period_s;
