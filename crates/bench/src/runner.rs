@@ -4,8 +4,10 @@
 //! simulated time of the runs), and writes the summary, the figures and the
 //! replayable scenario files of the failed runs.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use escapefield_onboard::planner::PlannerKind;
@@ -228,6 +230,27 @@ struct Case {
     excluded: bool,
 }
 
+/// Writes a progress line to stderr if the last one is 30 s old.
+fn log_progress(pb: &ProgressBar, last: &Mutex<Instant>, done: usize, total: usize) {
+    let Ok(mut t) = last.lock() else {
+        return;
+    };
+    if t.elapsed().as_secs_f64() < LOG_EVERY_S {
+        return;
+    }
+    *t = Instant::now();
+    let share = pb.position() as f64 / pb.length().unwrap_or(1).max(1) as f64;
+    eprintln!(
+        "runs: {done}/{total} ({:.0} % of the simulated time), {:.0} s elapsed, about {:.0} s left",
+        100.0 * share,
+        pb.elapsed().as_secs_f64(),
+        pb.eta().as_secs_f64()
+    );
+}
+
+/// Seconds between progress lines when there is no terminal.
+const LOG_EVERY_S: f64 = 30.0;
+
 fn progress(len: u64, quiet: bool, prefix: &str) -> ProgressBar {
     let pb = if quiet {
         ProgressBar::hidden()
@@ -346,6 +369,9 @@ fn run_in_pool(
     let pb = progress(total_sim.ceil() as u64, args.quiet, "runs");
     let done = AtomicUsize::new(0);
     let n_jobs = jobs.len();
+    // Without a terminal the bar is not drawn: a line every 30 s instead.
+    let log_lines = !args.quiet && !std::io::stderr().is_terminal();
+    let last_line = Mutex::new(Instant::now());
     let mut records: Vec<RunRecord> = jobs
         .par_iter()
         .map(|&(c, kind)| {
@@ -367,6 +393,9 @@ fn run_in_pool(
             pb.inc(case.scenario.duration_s.round() as u64);
             let k = done.fetch_add(1, Ordering::Relaxed) + 1;
             pb.set_message(format!("{k}/{n_jobs} runs"));
+            if log_lines {
+                log_progress(&pb, &last_line, k, n_jobs);
+            }
             Ok(rec)
         })
         .collect::<Result<_, BenchError>>()?;
