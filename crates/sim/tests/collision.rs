@@ -1,4 +1,4 @@
-//! The run stops at its first collision, which is reported, thin walls included.
+//! The run stops at its first collision, which is reported: thin walls, and the ground after the climb.
 
 mod common;
 
@@ -46,4 +46,53 @@ fn a_drone_flown_through_a_thin_wall_at_25_mps_is_reported_as_collided() {
         // The run stopped there.
         assert!((log.end_s - c.t_s).abs() < 0.01);
     }
+}
+
+#[test]
+fn touching_the_ground_after_the_climb_is_a_collision_and_before_it_is_not() {
+    let text = r#"
+name = "ground"
+duration_s = 60.0
+[drone]
+dynamics = "point-mass"
+[sensor]
+kind = "oracle"
+[gme]
+path = [[5.0, 0.0], [50.0, 0.0]]
+"#;
+    let s = parse_str(text, "ground.toml").expect("scenario");
+    let mut sim = escapefield_sim::Simulation::new(&s);
+    let hold = escapefield_vehicle::VelocityCommand {
+        vel_mps: glam::DVec3::ZERO,
+        yaw_rad: None,
+    };
+    // Sitting on the ground before the climb is no collision.
+    for _ in 0..500 {
+        assert!(sim.step(&hold).is_none(), "on the ground before the climb");
+    }
+    let up = escapefield_vehicle::VelocityCommand {
+        vel_mps: glam::DVec3::new(0.0, 0.0, 3.0),
+        yaw_rad: None,
+    };
+    while !sim.climbed() {
+        assert!(sim.step(&up).is_none());
+        assert!(sim.t_s() < 20.0, "never finished the climb");
+    }
+    let down = escapefield_vehicle::VelocityCommand {
+        vel_mps: glam::DVec3::new(0.0, 0.0, -1.5),
+        yaw_rad: None,
+    };
+    let hit = loop {
+        if let Some(c) = sim.step(&down) {
+            break c;
+        }
+        assert!(sim.t_s() < 60.0, "never touched the ground");
+    };
+    assert_eq!(hit.with, CollisionWith::Ground);
+    // The collision sphere touches z = 0 when its centre is one radius up.
+    assert!((hit.pos_m.z - s.drone.radius_m).abs() < 0.01, "{hit:?}");
+    // And the simulation stops stepping there.
+    let t = sim.t_s();
+    assert!(sim.step(&down).is_none());
+    assert_eq!(sim.t_s(), t);
 }
