@@ -104,6 +104,21 @@ fn assert_safe(r: &PaperRun) {
     );
 }
 
+/// Both obstacles of a symmetric pair: no side taken, the path unchanged
+/// abeam of them, a clearance of at least 0.8 d0 to each.
+fn assert_pair_flown_straight_through(r: &PaperRun, pair: [usize; 2]) {
+    for i in pair {
+        let (o, p) = obstacle(r, i);
+        assert_eq!(p.side, PassSide::None, "#{i}: {p:?}");
+        assert_unchanged(o);
+        assert!(
+            o.min_clearance_m >= 0.8 * D0_M,
+            "#{i}: {:.2} m",
+            o.min_clearance_m
+        );
+    }
+}
+
 /// The path did not change abeam of an obstacle: both offsets within 0.5 m.
 fn assert_unchanged(o: &ObstacleMetrics) {
     assert!(
@@ -179,16 +194,7 @@ fn experiment_1_lying_cylinder_is_climbed_over_by_5_to_8_m() {
 
 #[test]
 fn experiment_1_symmetric_pair_is_flown_straight_through() {
-    for i in [3, 4] {
-        let (o, p) = obstacle(exp1(), i);
-        assert_eq!(p.side, PassSide::None, "#{i}: {p:?}");
-        assert_unchanged(o);
-        assert!(
-            o.min_clearance_m >= 0.8 * D0_M,
-            "#{i}: {:.2} m",
-            o.min_clearance_m
-        );
-    }
+    assert_pair_flown_straight_through(exp1(), [3, 4]);
 }
 
 #[test]
@@ -319,16 +325,7 @@ fn experiment_3_turn_starts_farther_from_the_intruder_closing_at_8_mps_than_from
 
 #[test]
 fn comparison_escape_force_flies_straight_between_the_symmetric_pair() {
-    for i in [0, 1] {
-        let (o, p) = obstacle(comparison(), i);
-        assert_eq!(p.side, PassSide::None, "#{i}: {p:?}");
-        assert_unchanged(o);
-        assert!(
-            o.min_clearance_m >= 0.8 * D0_M,
-            "#{i}: {:.2} m",
-            o.min_clearance_m
-        );
-    }
+    assert_pair_flown_straight_through(comparison(), [0, 1]);
 }
 
 #[test]

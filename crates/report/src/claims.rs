@@ -366,20 +366,7 @@ fn exp1_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     ));
 
     let (o, p) = seen(r, 1)?;
-    let mut c = Checks::default();
-    check_side(&mut c, &p, o.index, &[PassSide::Right]);
-    check_range(
-        &mut c,
-        "sideways offset",
-        o.max_sideways_offset_m,
-        BOX_SIDESTEP_M,
-    );
-    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
-        format!(
-            "altitude changed by {} (> {LEVEL_M} m)",
-            m(o.max_vertical_offset_m)
-        )
-    });
+    let c = box_side_step_checks(&p, o);
     out.push(c.claim(
         Head::new(
             "1.2",
@@ -844,20 +831,7 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
 
     // 4.2 escape side-steps the box
     let (o, p) = seen(esc, 2)?;
-    let mut c = Checks::default();
-    check_side(&mut c, &p, o.index, &[PassSide::Right]);
-    check_range(
-        &mut c,
-        "sideways offset",
-        o.max_sideways_offset_m,
-        BOX_SIDESTEP_M,
-    );
-    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
-        format!(
-            "altitude changed by {} (> {LEVEL_M} m)",
-            m(o.max_vertical_offset_m)
-        )
-    });
+    let c = box_side_step_checks(&p, o);
     out.push(c.claim(
         Head::new(
             "4.2",
@@ -1132,4 +1106,24 @@ pub fn tally(claims: &[Claim], scope: Option<ClaimScope>) -> (usize, usize) {
         of_scope.iter().filter(|c| c.reproduced).count(),
         of_scope.len(),
     )
+}
+
+/// The checks of "the box is side-stepped to the right by 4 to 7 m at constant
+/// altitude" (claims 1.2 and 4.2): the side, the sideways offset, the altitude.
+fn box_side_step_checks(p: &Passage, o: &ObstacleMetrics) -> Checks {
+    let mut c = Checks::default();
+    check_side(&mut c, p, o.index, &[PassSide::Right]);
+    check_range(
+        &mut c,
+        "sideways offset",
+        o.max_sideways_offset_m,
+        BOX_SIDESTEP_M,
+    );
+    c.check(o.max_vertical_offset_m <= LEVEL_M, || {
+        format!(
+            "altitude changed by {} (> {LEVEL_M} m)",
+            m(o.max_vertical_offset_m)
+        )
+    });
+    c
 }
