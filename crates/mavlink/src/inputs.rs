@@ -6,9 +6,9 @@
 
 use std::collections::VecDeque;
 
-use escapefield_onboard::perception::{
-    LidarBeam, LidarScan, ObstacleShape, SurfacePoint, TrackedObstacle,
-};
+use escapefield_onboard::perception::{LidarBeam, LidarScan};
+pub use escapefield_onboard::pilot::Facing;
+use escapefield_onboard::pilot::VerticalReading;
 use escapefield_onboard::types::VehicleState;
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
@@ -219,15 +219,6 @@ impl RawRing {
     }
 }
 
-/// Which way a DISTANCE_SENSOR looks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Facing {
-    /// Up (MAV_SENSOR_ROTATION_PITCH_90).
-    Up,
-    /// Down (MAV_SENSOR_ROTATION_PITCH_270).
-    Down,
-}
-
 /// One upward or downward range reading.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VerticalRange {
@@ -263,40 +254,20 @@ pub fn decode_distance_sensor(m: &DISTANCE_SENSOR_DATA) -> Result<VerticalRange,
     })
 }
 
-/// Track ids of the obstacles made from vertical range readings (above any
-/// id perception hands out).
-pub const UP_OBSTACLE_ID: u64 = u64::MAX - 1;
-/// See [`UP_OBSTACLE_ID`].
-pub const DOWN_OBSTACLE_ID: u64 = u64::MAX - 2;
-
-/// The obstacle a vertical reading shows: one surface point straight above
-/// or below the body, marked cut (its extent is unknown). A downward reading
-/// of the ground (the point lower than `ground_margin_m`) is no obstacle.
-pub fn vertical_obstacle(
-    r: &VerticalRange,
-    pose: &Pose,
-    ground_margin_m: f64,
-) -> Option<TrackedObstacle> {
-    if !r.range_m.is_finite() {
-        return None;
-    }
-    let (dir_body, id) = match r.facing {
-        Facing::Up => (DVec3::Z, UP_OBSTACLE_ID),
-        Facing::Down => (-DVec3::Z, DOWN_OBSTACLE_ID),
+/// A decoded reading put in the world with the vehicle's `pose`: the
+/// pilot's input.
+pub fn vertical_reading(r: &VerticalRange, pose: &Pose) -> VerticalReading {
+    let dir_body = match r.facing {
+        Facing::Up => DVec3::Z,
+        Facing::Down => -DVec3::Z,
     };
-    let p = pose.pos_m + pose.world_from_body * dir_body * r.range_m;
-    if !p.is_finite() || p.z < ground_margin_m {
-        return None;
-    }
-    Some(TrackedObstacle {
-        id,
+    VerticalReading {
         t_s: r.t_s,
-        shape: ObstacleShape::Points(vec![SurfacePoint {
-            pos_m: p,
-            cut: true,
-        }]),
-        vel_mps: DVec3::ZERO,
-    })
+        facing: r.facing,
+        range_m: r.range_m,
+        origin_m: pose.pos_m,
+        dir_world: pose.world_from_body * dir_body,
+    }
 }
 
 /// The beam grid 3-D points are binned into (body frame), the lidar's

@@ -218,7 +218,9 @@ fn distance_sensors_up_and_down_become_obstacles_above_and_below() {
     let up = decode_distance_sensor(&mk(MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_90, 400))
         .expect("up");
     assert_eq!((up.facing, up.range_m, up.t_s), (Facing::Up, 4.0, 2.5));
-    let o = vertical_obstacle(&up, &pose(0.0), 0.3).expect("a ceiling 4 m up");
+    let o = vertical_reading(&up, &pose(0.0))
+        .obstacle(0.3)
+        .expect("a ceiling 4 m up");
     let ObstacleShape::Points(p) = &o.shape else {
         panic!("points")
     };
@@ -230,14 +232,16 @@ fn distance_sensors_up_and_down_become_obstacles_above_and_below() {
         1000,
     ))
     .expect("down");
-    assert!(vertical_obstacle(&down, &pose(0.0), 0.3).is_none());
+    assert!(vertical_reading(&down, &pose(0.0)).obstacle(0.3).is_none());
     // Down to a roof 3 m below: an obstacle at 7 m.
     let roof = decode_distance_sensor(&mk(
         MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
         300,
     ))
     .expect("roof");
-    let o = vertical_obstacle(&roof, &pose(0.0), 0.3).expect("a roof");
+    let o = vertical_reading(&roof, &pose(0.0))
+        .obstacle(0.3)
+        .expect("a roof");
     let ObstacleShape::Points(p) = &o.shape else {
         panic!("points")
     };

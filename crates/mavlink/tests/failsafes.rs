@@ -1,6 +1,6 @@
 //! Each failsafe of `fly`, against a scripted PX4 on loopback UDP (its clock
 //! runs at 5x the wall clock; `fly` takes time from it):
-//! GME reports stale for 3 s: hold position at altitude; obstacle data stale
+//! GME reports stale for 3 s: hold position at altitude; range data stale
 //! for 0.5 s: brake to zero horizontal velocity; the autopilot leaves
 //! OFFBOARD (pilot takeover): stop sending and say so; malformed and foreign
 //! frames: ignored and counted, never a crash.
@@ -94,7 +94,7 @@ fn gme_stale_for_3_s_holds_position_at_altitude() {
         following.iter().any(|&v| v > 1.0),
         "following the GME before it goes quiet: {following:?}"
     );
-    fly_for(&mut m, 8.0, false, true);
+    fly_for(&mut m, 10.0, false, true);
     let (m, out) = finish(m, h);
     let (t_ev, text) = event(&out, "GME reports stale").expect("a GME-stale event");
     assert!(
@@ -109,10 +109,13 @@ fn gme_stale_for_3_s_holds_position_at_altitude() {
         rows.iter().all(|r| r.mode == "gme-stale"),
         "every later setpoint is the hold"
     );
-    // Held: 4 s after the failsafe the vehicle stands (below 0.3 m/s) at the
-    // altitude it had, and the setpoints ask for almost nothing.
+    // Held: 6 s after the failsafe the vehicle stands (below 0.3 m/s) at the
+    // altitude it had, and the setpoints ask for almost nothing (the hold
+    // goes through the planner's setpoint limiter, so the overshoot past the
+    // point held is flown back smoothly).
     let z_ev = rows[0].vehicle.pos_m.z;
-    let late: Vec<_> = rows.iter().filter(|r| r.t_s > t_ev + 4.0).collect();
+    let late: Vec<_> = rows.iter().filter(|r| r.t_s > t_ev + 6.0).collect();
+    let yaw_held = rows[0].setpoint.yaw_rad;
     assert!(!late.is_empty());
     for r in &late {
         assert!(
@@ -121,8 +124,9 @@ fn gme_stale_for_3_s_holds_position_at_altitude() {
             r.setpoint
         );
         assert!(
-            r.setpoint.yaw_rad.is_none(),
-            "the hold keeps the yaw (type_mask 3527)"
+            r.setpoint.yaw_rad == yaw_held,
+            "the hold keeps the yaw it had: {:?} vs {yaw_held:?}",
+            r.setpoint.yaw_rad
         );
     }
     assert!(
@@ -146,7 +150,7 @@ fn obstacle_data_stale_for_half_a_second_brakes_to_zero_horizontal_velocity() {
     let resumed_s = m.t_s();
     fly_for(&mut m, 2.0, true, true);
     let (m, out) = finish(m, h);
-    let (t_ev, text) = event(&out, "obstacle data stale").expect("an obstacle-stale event");
+    let (t_ev, text) = event(&out, "range data stale").expect("a range-stale event");
     assert!(
         (0.5..=0.5 + 0.06).contains(&(t_ev - last_ring_s)),
         "failsafe {:.3} s after the last scan: {text}",
@@ -171,7 +175,7 @@ fn obstacle_data_stale_for_half_a_second_brakes_to_zero_horizontal_velocity() {
         assert_eq!((s.vx, s.vy), (0.0, 0.0), "brake setpoint {s:?}");
         assert_eq!(s.type_mask.bits(), 3527);
     }
-    let (t_back, _) = event(&out, "obstacle data back").expect("a recovery event");
+    let (t_back, _) = event(&out, "range data back").expect("a recovery event");
     assert!(
         t_back >= resumed_s && t_back < resumed_s + 0.2,
         "recovered at {t_back}"

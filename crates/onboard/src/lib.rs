@@ -13,5 +13,6 @@ pub mod follow;
 pub mod geometry;
 pub mod gme;
 pub mod perception;
+pub mod pilot;
 pub mod planner;
 pub mod types;

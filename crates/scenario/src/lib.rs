@@ -20,6 +20,7 @@
 
 mod error;
 mod geometry;
+mod onboard;
 mod parse;
 mod reader;
 mod types;
@@ -28,6 +29,7 @@ mod write;
 use std::path::Path;
 
 pub use error::ScenarioError;
+pub use onboard::{follow_config, vehicle_limits, OnboardTables};
 pub use types::*;
 pub use write::to_toml_string;
 
@@ -51,6 +53,52 @@ pub fn parse_str(text: &str, file: &str) -> Result<Scenario, ScenarioError> {
     let src = reader::Source { text, file };
     let doc = toml::de::DeTable::parse(text).map_err(|e| syntax_error(&src, &e))?;
     parse::scenario(&src, &doc)
+}
+
+/// Reads only the on-board tables (`[drone]`, `[follow]`, `[planner.NAME]`)
+/// of TOML `text`, checked as in a scenario file, allowing the root tables
+/// `extra_tables` besides (the caller reads them): what `fly`'s
+/// configuration shares with a scenario file.
+///
+/// ```
+/// let t = escapefield_scenario::parse_onboard_str(
+///     "[drone]\nmin_altitude_m = 15.0\n[fly]\nplanner = \"escape\"\n",
+///     "fly.toml",
+///     &["fly"],
+/// )
+/// .unwrap();
+/// assert_eq!(t.drone.min_altitude_m, 15.0);
+/// let e = escapefield_scenario::parse_onboard_str("[planner.nosuch]\nk = 1.0\n", "fly.toml", &[]);
+/// assert_eq!(e.unwrap_err().key, "planner.nosuch");
+/// ```
+pub fn parse_onboard_str(
+    text: &str,
+    file: &str,
+    extra_tables: &[&str],
+) -> Result<OnboardTables, ScenarioError> {
+    let src = reader::Source { text, file };
+    let doc = toml::de::DeTable::parse(text).map_err(|e| syntax_error(&src, &e))?;
+    parse::onboard_tables(&src, &doc, extra_tables)
+}
+
+/// The 1-based line and column of the dotted `key` (`failsafe.gme_stale_s`)
+/// in TOML `text`, for errors found after the text was read; `None` when
+/// the text does not parse or has no such key.
+pub fn key_position(text: &str, key: &str) -> Option<(usize, usize)> {
+    let doc = toml::de::DeTable::parse(text).ok()?;
+    let mut table = doc.get_ref();
+    let mut parts = key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let (k, v) = table.get_key_value(part)?;
+        if parts.peek().is_none() {
+            return Some(error::line_column(text, k.span().start));
+        }
+        match v.get_ref() {
+            toml::de::DeValue::Table(t) => table = t,
+            _ => return None,
+        }
+    }
+    None
 }
 
 /// A TOML syntax error, with the key guessed from the line it is on.

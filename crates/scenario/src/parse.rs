@@ -156,6 +156,14 @@ pub(crate) fn scenario(
     };
     let obstacles = obstacles(&root, &drone)?;
     let planner = planners(&root)?;
+    check_planner_tables(
+        &root,
+        &crate::OnboardTables {
+            drone: drone.clone(),
+            follow: follow.clone(),
+            planner: planner.clone(),
+        },
+    )?;
 
     Ok(Scenario {
         name: name.to_string(),
@@ -560,4 +568,86 @@ fn planners(root: &Table<'_, '_>) -> Result<BTreeMap<String, toml::Table>, Scena
             }
         })
         .collect()
+}
+
+/// The on-board tables of a document that is not a whole scenario (`fly`'s
+/// configuration): `[drone]`, `[follow]` and `[planner.NAME]`, read and
+/// checked exactly as in a scenario file; the root may also hold the
+/// `extra_tables` (the caller reads those), and nothing else.
+pub(crate) fn onboard_tables(
+    src: &Source<'_>,
+    doc: &Spanned<DeTable<'_>>,
+    extra_tables: &[&str],
+) -> Result<crate::OnboardTables, ScenarioError> {
+    crate::reader::refuse_non_finite(src, doc.get_ref(), "")?;
+    let mut allowed: Vec<&str> = vec!["drone", "follow", "planner"];
+    allowed.extend_from_slice(extra_tables);
+    let root = Table::new(src, doc.get_ref(), String::new(), doc.span(), &allowed)?;
+    let drone = match root.sub("drone", DRONE_KEYS)? {
+        Some(t) => drone(&t)?,
+        None => DroneCfg::default(),
+    };
+    let follow = match root.sub("follow", FOLLOW_KEYS)? {
+        Some(t) => follow(&t)?,
+        None => FollowCfg::default(),
+    };
+    let planner = planners(&root)?;
+    let tables = crate::OnboardTables {
+        drone,
+        follow,
+        planner,
+    };
+    check_planner_tables(&root, &tables)?;
+    Ok(tables)
+}
+
+/// Every `[planner.NAME]` table names a known planner and its keys fit that
+/// planner's constants (known names, right types), with the error at the
+/// key's line.
+pub(crate) fn check_planner_tables(
+    root: &Table<'_, '_>,
+    tables: &crate::OnboardTables,
+) -> Result<(), ScenarioError> {
+    use escapefield_onboard::planner::PlannerKind;
+    let Some((_, v)) = root.entry("planner") else {
+        return Ok(());
+    };
+    let DeValue::Table(all) = v.get_ref() else {
+        return Ok(());
+    };
+    for (name, spanned) in all.iter() {
+        let name: &str = name.get_ref();
+        let key = format!("planner.{name}");
+        let Some(kind) = PlannerKind::from_name(name) else {
+            let span = all.get_key_value(name).map_or(0..0, |(k, _)| k.span());
+            return Err(root.src.error(
+                &span,
+                &key,
+                format!(
+                    "unknown planner `{name}` (known: {})",
+                    PlannerKind::ALL
+                        .iter()
+                        .map(|k| k.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        };
+        if let Err(message) = tables.planner_for(kind) {
+            // The field the message names, if any, at its own line.
+            let DeValue::Table(inner) = spanned.get_ref() else {
+                continue;
+            };
+            let field = inner
+                .iter()
+                .map(|(k, _)| k)
+                .find(|k| message.contains(&format!("`{}`", k.get_ref())));
+            let (span, key) = match field {
+                Some(k) => (k.span(), format!("{key}.{}", k.get_ref())),
+                None => (spanned.span(), key),
+            };
+            return Err(root.src.error(&span, &key, message));
+        }
+    }
+    Ok(())
 }

@@ -173,16 +173,35 @@ fn gme_start_defaults_to_the_first_path_point() {
 }
 
 #[test]
-fn planner_table_is_kept_raw() {
+fn planner_table_is_kept_as_written() {
     let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n\
-                [planner.escape]\nk6 = 3.0\nmode = \"fast\"\n[planner.escape.inner]\nn = 2\n[planner.apf]\n";
+                [planner.escape]\nc9_per_m = 0.5\n[planner.escape.repulsion]\n[planner.apf]\n";
     let s = parse_str(text, "p.toml").unwrap();
     let escape = &s.planner["escape"];
-    assert_eq!(escape["k6"], toml::Value::Float(3.0));
-    assert_eq!(escape["mode"], toml::Value::String("fast".into()));
-    assert_eq!(escape["inner"]["n"], toml::Value::Integer(2));
+    assert_eq!(escape["c9_per_m"], toml::Value::Float(0.5));
+    assert!(escape["repulsion"].as_table().is_some_and(|t| t.is_empty()));
     assert!(s.planner["apf"].is_empty());
     assert_eq!(s.planner.len(), 2);
+}
+
+#[test]
+fn planner_table_of_an_unknown_planner_is_refused_at_its_line() {
+    let text =
+        "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.nosuch]\nk = 1.0\n";
+    let e = parse_str(text, "p.toml").unwrap_err();
+    assert_eq!((e.line, e.key.as_str()), (4, "planner.nosuch"), "{e}");
+    assert!(e.message.contains("unknown planner"), "{e}");
+}
+
+#[test]
+fn planner_table_with_an_unknown_key_is_refused_at_its_line() {
+    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.escape]\nc9_per_m = 0.5\nbogus_gain = 1.0\n";
+    let e = parse_str(text, "p.toml").unwrap_err();
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (6, "planner.escape.bogus_gain"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -8,11 +8,11 @@
 use std::time::Instant;
 
 use escapefield_onboard::follow::follow_point;
-use escapefield_onboard::gme::{GmeEstimator, GmeEstimatorConfig, GmeReport};
-use escapefield_onboard::perception::{Perception, PerceptionConfig};
-use escapefield_onboard::planner::{build_planner, PlanInput, PlannerContext, PlannerKind};
-use escapefield_onboard::types::{FollowConfig, Setpoint, VehicleLimits, VehicleState, YawMode};
-use escapefield_scenario::{Scenario, SensorKind, YawCfg};
+use escapefield_onboard::gme::GmeReport;
+use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
+use escapefield_onboard::planner::{Planner, PlannerKind};
+use escapefield_onboard::types::{Setpoint, VehicleState};
+use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_vehicle::VelocityCommand;
 
 use crate::log::{LogRow, RunLog};
@@ -33,54 +33,27 @@ pub enum SimError {
     },
 }
 
-/// The on-board limits of a scenario's `[drone]` table.
-pub fn vehicle_limits(s: &Scenario) -> VehicleLimits {
-    let d = &s.drone;
-    VehicleLimits {
-        radius_m: d.radius_m,
-        clearance_m: d.clearance_m,
-        min_altitude_m: d.min_altitude_m,
-        max_altitude_m: d.max_altitude_m,
-        sideways_speed_mps: d.sideways_speed_mps,
-        max_speed_mps: d.max_speed_mps,
-        climb_speed_mps: d.climb_speed_mps,
-        descent_speed_mps: d.descent_speed_mps,
-        max_accel_mps2: d.max_accel_mps2,
-        control_rate_hz: d.control_rate_hz,
-    }
-}
-
-/// The on-board follow configuration of a scenario's `[follow]` table.
-pub fn follow_config(s: &Scenario) -> FollowConfig {
-    FollowConfig {
-        offset_m: s.follow.offset_m,
-        climb_first: s.follow.climb_first,
-        yaw: match s.follow.yaw {
-            YawCfg::FaceGme => YawMode::FaceGme,
-            YawCfg::Keep => YawMode::Keep,
-        },
-    }
-}
-
 /// The planner `kind` for `scenario`, with the constants of its
 /// `[planner.NAME]` table if it has one.
-pub fn make_planner(
-    scenario: &Scenario,
-    kind: PlannerKind,
-) -> Result<Box<dyn escapefield_onboard::planner::Planner>, SimError> {
-    let ctx = PlannerContext {
-        limits: vehicle_limits(scenario),
-        follow: follow_config(scenario),
-    };
-    let overrides = scenario
-        .planner
-        .get(kind.name())
-        .map(|t| toml::Value::Table(t.clone()));
-    build_planner(kind, &ctx, overrides).map_err(|e| SimError::PlannerParams {
-        scenario: scenario.name.clone(),
-        planner: kind.name().to_string(),
-        message: e.to_string(),
-    })
+pub fn make_planner(scenario: &Scenario, kind: PlannerKind) -> Result<Box<dyn Planner>, SimError> {
+    scenario
+        .onboard()
+        .planner_for(kind)
+        .map_err(|message| SimError::PlannerParams {
+            scenario: scenario.name.clone(),
+            planner: kind.name().to_string(),
+            message,
+        })
+}
+
+/// The pilot that flies `scenario` with the planner `kind`: the scenario's
+/// on-board tables, the default failsafes.
+pub fn make_pilot(scenario: &Scenario, kind: PlannerKind) -> Result<Pilot, SimError> {
+    let planner = make_planner(scenario, kind)?;
+    Ok(Pilot::new(
+        scenario.onboard().pilot_config(FailsafeConfig::default()),
+        planner,
+    ))
 }
 
 /// Runs `scenario` with the planner `kind` and returns the log.
@@ -88,11 +61,8 @@ pub fn make_planner(
 /// Deterministic: the same scenario (and seed) gives the same log, apart from
 /// the wall-clock `planner_step_us` column.
 pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
-    let mut planner = make_planner(scenario, kind)?;
-    let limits = vehicle_limits(scenario);
+    let mut pilot = make_pilot(scenario, kind)?;
     let mut sim = Simulation::new(scenario);
-    let mut perception = Perception::new(PerceptionConfig::from_limits(&limits));
-    let mut estimator = GmeEstimator::new(GmeEstimatorConfig::default());
 
     let plan_every = steps_per(scenario.drone.control_rate_hz);
     let is_oracle = scenario.sensor.kind == SensorKind::Oracle;
@@ -108,7 +78,7 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
         }
     };
     let mut setpoint = Setpoint::HOLD;
-    planner.activate(0.0, &setpoint, &vehicle_state(&sim));
+    pilot.activate(0.0, &setpoint, &vehicle_state(&sim));
 
     let mut rows = Vec::with_capacity((total_steps / plan_every + 2) as usize);
     let mut pending_scan = None;
@@ -145,7 +115,7 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
         if step.is_multiple_of(plan_every) {
             let t_s = sim.t_s();
             for r in sim.poll_reports() {
-                estimator.push(GmeReport {
+                pilot.push_gme(GmeReport {
                     t_s: r.t_fix_s,
                     pos_m: r.pos_m,
                 });
@@ -155,17 +125,14 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
             let exact = is_oracle.then(|| sim.oracle());
             let started = Instant::now();
             if let Some(scan) = pending_scan.take() {
-                perception.update_scan(&scan, &state);
+                pilot.push_scan(&scan, &state);
             } else if let Some(exact) = exact.as_deref() {
-                perception.update_exact(t_s, exact);
+                pilot.push_exact(t_s, exact);
             }
-            let estimate = estimator.estimate(t_s);
-            let out = planner.plan(&PlanInput {
-                t_s,
-                vehicle: &state,
-                gme: &estimate,
-                obstacles: perception.obstacles(),
-            });
+            let Some(out) = pilot.step(t_s, &state).plan else {
+                // The pilot always plans while it has a state and is not stopped.
+                break;
+            };
             let planner_step_us = started.elapsed().as_secs_f64() * 1e6;
             setpoint = out.setpoint;
             rows.push(row_of(&mut sim, &out, planner_step_us));

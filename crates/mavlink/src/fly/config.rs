@@ -1,14 +1,17 @@
 //! The `fly --config FILE` file (TOML): the on-board planner's and the
 //! follow's keys as in scenario files (`[drone]`, `[follow]`,
-//! `[planner.NAME]`, read and checked by the scenario reader), and the
-//! bridge's own tables `[fly]`, `[mavlink]`, `[engage]`, `[failsafe]` and
-//! `[obstacle_3d]`. Every key has a default; see `docs/flying.md`.
+//! `[planner.NAME]`, read and checked by the scenario reader into its typed
+//! tables), the pilot's `[failsafe]` table ([`FailsafeConfig`]), and the
+//! bridge's own tables `[fly]`, `[mavlink]`, `[engage]` and
+//! `[obstacle_3d]`, read by serde. Every key has a default; see
+//! `docs/flying.md`. Every error names the file, the line and the key.
 
 use std::path::Path;
 
+use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
 use escapefield_onboard::planner::PlannerKind;
 use escapefield_onboard::types::{FollowConfig, VehicleLimits};
-use escapefield_scenario::Scenario;
+use escapefield_scenario::OnboardTables;
 use serde::Deserialize;
 
 use crate::inputs::Grid3d;
@@ -26,24 +29,29 @@ pub enum ConfigError {
         source: std::io::Error,
     },
     /// TOML or a bridge key is wrong.
-    #[error("{file}: {message}")]
+    #[error("{file}:{line}:{column}: {message}")]
     Toml {
         /// The file.
         file: String,
-        /// What is wrong, with its line and column.
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong.
         message: String,
     },
     /// A `[drone]`, `[follow]` or `[planner.NAME]` key is wrong (as the scenario reader says).
     #[error(transparent)]
     Scenario(#[from] escapefield_scenario::ScenarioError),
-    /// The planner's constants do not fit.
-    #[error(transparent)]
-    Planner(#[from] escapefield_sim::SimError),
     /// A value is out of range.
-    #[error("{file}: key `{key}`: {message}")]
+    #[error("{file}:{line}:{column}: key `{key}`: {message}")]
     Value {
-        /// The file.
+        /// The file (or `--planner` for the command line).
         file: String,
+        /// 1-based line (1 when the key is not in the file).
+        line: usize,
+        /// 1-based column.
+        column: usize,
         /// The dotted key.
         key: String,
         /// What is wrong.
@@ -158,37 +166,6 @@ impl Default for EngageSection {
     }
 }
 
-/// `[failsafe]`: when the bridge stops following.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FailsafeSection {
-    /// No GME report for this long: hold position at altitude, s.
-    pub gme_stale_s: f64,
-    /// No obstacle data for this long: brake to zero horizontal velocity, s.
-    pub obstacle_stale_s: f64,
-    /// No autopilot HEARTBEAT for this long (wall clock): the link is lost, stop, s.
-    pub link_lost_s: f64,
-    /// No LOCAL_POSITION_NED for this long (wall clock): send zero velocity, s.
-    pub state_stale_s: f64,
-    /// Gain of the position and altitude holds, 1/s.
-    pub hold_gain_per_s: f64,
-    /// Horizontal speed limit of the position hold, m/s.
-    pub hold_max_speed_mps: f64,
-}
-
-impl Default for FailsafeSection {
-    fn default() -> Self {
-        FailsafeSection {
-            gme_stale_s: 3.0,
-            obstacle_stale_s: 0.5,
-            link_lost_s: 3.0,
-            state_stale_s: 0.5,
-            hold_gain_per_s: 1.0,
-            hold_max_speed_mps: 3.0,
-        }
-    }
-}
-
 /// `[obstacle_3d]`: the beam grid OBSTACLE_DISTANCE_3D points are binned
 /// into (body frame, full circle); it must match what the sender keeps of
 /// its lidar (`sim`'s default: every second beam of the default 1 deg x 3 deg lidar).
@@ -223,18 +200,20 @@ struct FileShape {
     #[serde(default)]
     engage: EngageSection,
     #[serde(default)]
-    failsafe: FailsafeSection,
+    failsafe: FailsafeConfig,
     #[serde(default)]
     obstacle_3d: Obstacle3dSection,
-    #[serde(default)]
-    drone: Option<toml::Value>,
-    #[serde(default)]
-    follow: Option<toml::Value>,
-    #[serde(default)]
-    planner: Option<toml::Value>,
+    // Read by the scenario reader; present here so that serde's
+    // unknown-key check lets them pass.
+    #[serde(default, rename = "drone")]
+    _drone: Option<toml::Value>,
+    #[serde(default, rename = "follow")]
+    _follow: Option<toml::Value>,
+    #[serde(default, rename = "planner")]
+    _planner: Option<toml::Value>,
 }
 
-/// Tables of the config that belong to the bridge, not to the scenario reader.
+/// Tables of the config that are not the scenario reader's.
 const BRIDGE_TABLES: &[&str] = &["fly", "mavlink", "engage", "failsafe", "obstacle_3d"];
 
 /// The whole `fly` configuration.
@@ -242,42 +221,17 @@ const BRIDGE_TABLES: &[&str] = &["fly", "mavlink", "engage", "failsafe", "obstac
 pub struct FlyConfig {
     /// The planner that flies.
     pub planner: PlannerKind,
-    /// A scenario holding the `[drone]`, `[follow]` and `[planner.NAME]`
-    /// tables (the rest at its defaults): what the planner is built from.
-    pub scenario: Scenario,
+    /// The `[drone]`, `[follow]` and `[planner.NAME]` tables: what the
+    /// planner is built from.
+    pub onboard: OnboardTables,
     /// `[mavlink]`.
     pub mavlink: MavlinkSection,
     /// `[engage]`.
     pub engage: EngageSection,
-    /// `[failsafe]`.
-    pub failsafe: FailsafeSection,
+    /// `[failsafe]`: the pilot's failsafes.
+    pub failsafe: FailsafeConfig,
     /// `[obstacle_3d]`.
     pub obstacle_3d: Obstacle3dSection,
-}
-
-/// The scenario text of the config: `name` and a GME path added, the bridge's
-/// tables blanked line for line (so that line numbers stay those of the file).
-fn scenario_text(text: &str) -> String {
-    let mut out = String::from("name = \"fly-config\"\n");
-    let mut blank = false;
-    for line in text.lines() {
-        let t = line.trim_start();
-        if let Some(h) = t.strip_prefix('[') {
-            let name = h
-                .trim_start_matches('[')
-                .split([']', '.'])
-                .next()
-                .unwrap_or("")
-                .trim();
-            blank = BRIDGE_TABLES.contains(&name);
-        }
-        if !blank {
-            out.push_str(line);
-        }
-        out.push('\n');
-    }
-    out.push_str("[gme]\npath = [[0.0, 0.0], [1.0, 0.0]]\n");
-    out
 }
 
 impl FlyConfig {
@@ -306,8 +260,9 @@ impl FlyConfig {
     /// assert!(FlyConfig::parse_str("[failsafe]\ngme_stale = 2.0\n", "fly.toml").is_err());
     /// ```
     pub fn parse_str(text: &str, file: &str) -> Result<FlyConfig, ConfigError> {
+        let onboard = escapefield_scenario::parse_onboard_str(text, file, BRIDGE_TABLES)?;
         let shape: FileShape = toml::from_str(text).map_err(|e| {
-            let (line, col) = e
+            let (line, column) = e
                 .span()
                 .map(|s| {
                     let before = &text[..s.start.min(text.len())];
@@ -319,19 +274,25 @@ impl FlyConfig {
                 .unwrap_or((1, 1));
             ConfigError::Toml {
                 file: file.to_string(),
-                message: format!("{line}:{col}: {}", e.message()),
+                line,
+                column,
+                message: e.message().to_string(),
             }
         })?;
-        let scenario =
-            escapefield_scenario::parse_str(&scenario_text(text), file).map_err(|mut e| {
-                e.line = e.line.saturating_sub(1).max(1);
-                e
-            })?;
-        let planner =
-            PlannerKind::from_name(&shape.fly.planner).ok_or_else(|| ConfigError::Value {
+        let value_error = |key: &str, message: String| {
+            let (line, column) = escapefield_scenario::key_position(text, key).unwrap_or((1, 1));
+            ConfigError::Value {
                 file: file.to_string(),
-                key: "fly.planner".into(),
-                message: format!(
+                line,
+                column,
+                key: key.to_string(),
+                message,
+            }
+        };
+        let planner = PlannerKind::from_name(&shape.fly.planner).ok_or_else(|| {
+            value_error(
+                "fly.planner",
+                format!(
                     "unknown planner `{}` (known: {})",
                     shape.fly.planner,
                     PlannerKind::ALL
@@ -340,71 +301,112 @@ impl FlyConfig {
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
-            })?;
-        // The planner's constants are checked now, not in flight.
-        escapefield_sim::make_planner(&scenario, planner)?;
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+            )
+        })?;
+        let within = |key: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v > lo && v <= hi {
                 Ok(())
             } else {
-                Err(ConfigError::Value {
-                    file: file.to_string(),
-                    key: key.to_string(),
-                    message: format!("must be positive, got {v}"),
-                })
+                Err(value_error(
+                    key,
+                    format!("must be in ({lo}, {hi}], got {v}"),
+                ))
             }
         };
         let f = &shape.failsafe;
-        positive("failsafe.gme_stale_s", f.gme_stale_s)?;
-        positive("failsafe.obstacle_stale_s", f.obstacle_stale_s)?;
-        positive("failsafe.link_lost_s", f.link_lost_s)?;
-        positive("failsafe.state_stale_s", f.state_stale_s)?;
-        positive("failsafe.hold_gain_per_s", f.hold_gain_per_s)?;
-        positive("failsafe.hold_max_speed_mps", f.hold_max_speed_mps)?;
+        within("failsafe.gme_stale_s", f.gme_stale_s, 0.0, 60.0)?;
+        within("failsafe.obstacle_stale_s", f.obstacle_stale_s, 0.0, 10.0)?;
+        within("failsafe.link_lost_s", f.link_lost_s, 0.0, 60.0)?;
+        within("failsafe.state_stale_s", f.state_stale_s, 0.0, 10.0)?;
+        within("failsafe.hold_gain_per_s", f.hold_gain_per_s, 0.0, 10.0)?;
+        within(
+            "failsafe.hold_max_speed_mps",
+            f.hold_max_speed_mps,
+            0.0,
+            25.0,
+        )?;
         let e = &shape.engage;
-        positive("engage.stream_before_mode_s", e.stream_before_mode_s)?;
-        positive("engage.retry_s", e.retry_s)?;
-        positive("engage.attempts", f64::from(e.attempts))?;
-        if !(e.min_height_m.is_finite() && e.min_height_m >= 0.0) {
-            return Err(ConfigError::Value {
-                file: file.to_string(),
-                key: "engage.min_height_m".into(),
-                message: format!("must be zero or positive, got {}", e.min_height_m),
-            });
+        within(
+            "engage.stream_before_mode_s",
+            e.stream_before_mode_s,
+            0.0,
+            60.0,
+        )?;
+        within("engage.retry_s", e.retry_s, 0.0, 60.0)?;
+        within("engage.attempts", f64::from(e.attempts), 0.0, 100.0)?;
+        if !(e.min_height_m.is_finite() && (0.0..=1000.0).contains(&e.min_height_m)) {
+            return Err(value_error(
+                "engage.min_height_m",
+                format!("must be in [0, 1000], got {}", e.min_height_m),
+            ));
         }
         let o = &shape.obstacle_3d;
-        positive("obstacle_3d.azimuth_step_deg", o.azimuth_step_deg)?;
-        positive("obstacle_3d.elevation_step_deg", o.elevation_step_deg)?;
+        // A real 3-D lidar resolves no finer than about 0.1 deg.
+        if !(o.azimuth_step_deg.is_finite() && (0.1..=90.0).contains(&o.azimuth_step_deg)) {
+            return Err(value_error(
+                "obstacle_3d.azimuth_step_deg",
+                format!("must be in [0.1, 90] deg, got {}", o.azimuth_step_deg),
+            ));
+        }
+        if !(o.elevation_step_deg.is_finite() && (0.1..=90.0).contains(&o.elevation_step_deg)) {
+            return Err(value_error(
+                "obstacle_3d.elevation_step_deg",
+                format!("must be in [0.1, 90] deg, got {}", o.elevation_step_deg),
+            ));
+        }
         if !o
             .elevation_deg
             .iter()
             .all(|x| x.is_finite() && x.abs() <= 90.0)
+            || o.elevation_deg[0] > o.elevation_deg[1]
         {
-            return Err(ConfigError::Value {
-                file: file.to_string(),
-                key: "obstacle_3d.elevation_deg".into(),
-                message: format!("must lie within [-90, 90], got {:?}", o.elevation_deg),
-            });
+            return Err(value_error(
+                "obstacle_3d.elevation_deg",
+                format!(
+                    "must be [lowest, highest] within [-90, 90], got {:?}",
+                    o.elevation_deg
+                ),
+            ));
         }
-        let _ = (&shape.drone, &shape.follow, &shape.planner);
-        Ok(FlyConfig {
+        let cfg = FlyConfig {
             planner,
-            scenario,
+            onboard,
             mavlink: shape.mavlink,
             engage: shape.engage,
             failsafe: shape.failsafe,
             obstacle_3d: shape.obstacle_3d,
-        })
+        };
+        // The planner's constants are checked now, not in flight.
+        cfg.pilot(planner)?;
+        Ok(cfg)
+    }
+
+    /// The pilot that flies `kind` with this configuration.
+    pub fn pilot(&self, kind: PlannerKind) -> Result<Pilot, ConfigError> {
+        let planner = self
+            .onboard
+            .planner_for(kind)
+            .map_err(|message| ConfigError::Value {
+                file: "(config)".into(),
+                line: 1,
+                column: 1,
+                key: format!("planner.{}", kind.name()),
+                message,
+            })?;
+        Ok(Pilot::new(
+            self.onboard.pilot_config(self.failsafe),
+            planner,
+        ))
     }
 
     /// The vehicle's limits (`[drone]`).
     pub fn limits(&self) -> VehicleLimits {
-        escapefield_sim::vehicle_limits(&self.scenario)
+        escapefield_scenario::vehicle_limits(&self.onboard.drone)
     }
 
     /// The follow set-up (`[follow]`).
     pub fn follow(&self) -> FollowConfig {
-        escapefield_sim::follow_config(&self.scenario)
+        escapefield_scenario::follow_config(&self.onboard.follow)
     }
 
     /// The 3-D binning grid (`[obstacle_3d]`).

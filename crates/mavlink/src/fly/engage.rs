@@ -344,7 +344,10 @@ impl Fly<'_> {
                     });
                 } else if !ap.armed {
                     self.stop(StopReason::Disarmed);
-                } else if z >= self.limits.min_altitude_m - escapefield_sim::CLIMB_DONE_MARGIN_M {
+                } else if z
+                    >= self.limits.min_altitude_m
+                        - escapefield_onboard::planner::CLIMB_DONE_WITHIN_M
+                {
                     self.event("takeoff done; engaged: the planner follows".into());
                     self.set_phase(Phase::Engaged);
                 } else if now - last_s >= 5.0 * retry && z < self.takeoff_z_m + 0.3 {

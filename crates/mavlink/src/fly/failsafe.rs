@@ -1,94 +1,11 @@
-//! `fly`'s failsafes: the setpoint while GME reports or obstacle data are
-//! stale, and the wall-clock checks (link loss, no vehicle state) with the
-//! periodic sends (HEARTBEAT, origin requests, message rates).
+//! `fly`'s wall-clock checks (link loss, no vehicle state: the pilot's
+//! thresholds) with the periodic sends (HEARTBEAT, origin requests, message
+//! rates). The failsafes on the autopilot clock (GME or range data stale)
+//! are the pilot's own.
 
 use super::*;
 
 impl Fly<'_> {
-    pub(super) fn engaged_setpoint(
-        &mut self,
-        t_s: f64,
-        state: &VehicleState,
-        estimate: &GmeEstimate,
-        obstacles: &[TrackedObstacle],
-    ) -> (Setpoint, Option<PlanOutput>, &'static str) {
-        let fs_cfg = &self.cfg.failsafe;
-        let gain = fs_cfg.hold_gain_per_s;
-        let obstacle_age = self.last_obstacle_s.map_or(f64::INFINITY, |t| t_s - t);
-        let obstacle_stale = obstacle_age > fs_cfg.obstacle_stale_s;
-        let gme_stale = estimate.stale || !estimate.valid;
-        if obstacle_stale {
-            if self.fs.obstacle_hold_z_m.is_none() {
-                self.fs.obstacle_hold_z_m = Some(state.pos_m.z);
-                let age = if obstacle_age.is_finite() {
-                    format!("{obstacle_age:.2} s old")
-                } else {
-                    "none yet".into()
-                };
-                self.event(format!(
-                    "failsafe: obstacle data stale ({age}, limit {:.2} s): braking to zero horizontal velocity",
-                    fs_cfg.obstacle_stale_s
-                ));
-            }
-            let z = self.fs.obstacle_hold_z_m.unwrap_or(state.pos_m.z);
-            let v = DVec3::new(0.0, 0.0, (z - state.pos_m.z) * gain);
-            let sp = Setpoint {
-                vel_mps: self.limits.clamp_velocity(v),
-                yaw_rad: None,
-            };
-            return (sp, None, "obstacle-stale");
-        }
-        if self.fs.obstacle_hold_z_m.take().is_some() {
-            self.activate = true;
-            self.event("obstacle data back: resuming".into());
-        }
-        if gme_stale {
-            if self.fs.gme_hold_m.is_none() {
-                let p = state.pos_m;
-                let hold = DVec3::new(p.x, p.y, p.z.max(self.limits.min_altitude_m));
-                self.fs.gme_hold_m = Some(hold);
-                let age = if estimate.valid {
-                    format!("newest {:.2} s old", estimate.age_s)
-                } else {
-                    "none yet".into()
-                };
-                self.event(format!(
-                    "failsafe: GME reports stale ({age}, limit {:.2} s): holding position at ({:.1}, {:.1}, {:.1}) m",
-                    fs_cfg.gme_stale_s, hold.x, hold.y, hold.z
-                ));
-            }
-            let hold = self.fs.gme_hold_m.unwrap_or(state.pos_m);
-            let mut v = (hold - state.pos_m) * gain;
-            let h = v.truncate().length();
-            if h > fs_cfg.hold_max_speed_mps {
-                let k = fs_cfg.hold_max_speed_mps / h;
-                v.x *= k;
-                v.y *= k;
-            }
-            let sp = Setpoint {
-                vel_mps: self.limits.clamp_velocity(v),
-                yaw_rad: None,
-            };
-            return (sp, None, "gme-stale");
-        }
-        if self.fs.gme_hold_m.take().is_some() {
-            self.activate = true;
-            self.event("GME reports back: following".into());
-        }
-        if self.activate {
-            self.activate = false;
-            let last = self.last_sp;
-            self.planner.activate(t_s, &last, state);
-        }
-        let out = self.planner.plan(&PlanInput {
-            t_s,
-            vehicle: state,
-            gme: estimate,
-            obstacles,
-        });
-        (out.setpoint, Some(out), "engaged")
-    }
-
     pub(super) fn housekeeping(&mut self) {
         let now = Instant::now();
         if self
@@ -111,7 +28,7 @@ impl Fly<'_> {
             }
             return;
         };
-        if ap.last_heartbeat.elapsed().as_secs_f64() > self.cfg.failsafe.link_lost_s {
+        if ap.last_heartbeat.elapsed().as_secs_f64() > self.failsafe.link_lost_s {
             self.stop(StopReason::LinkLost);
             return;
         }
@@ -149,13 +66,13 @@ impl Fly<'_> {
         );
         let stale = self
             .state_wall
-            .is_none_or(|t| t.elapsed().as_secs_f64() > self.cfg.failsafe.state_stale_s);
+            .is_none_or(|t| t.elapsed().as_secs_f64() > self.failsafe.state_stale_s);
         if streaming && stale {
-            if !self.fs.state_lost {
-                self.fs.state_lost = true;
+            if !self.state_lost {
+                self.state_lost = true;
                 self.event(format!(
                     "failsafe: no vehicle state (LOCAL_POSITION_NED) for {:.2} s: sending zero velocity",
-                    self.cfg.failsafe.state_stale_s
+                    self.failsafe.state_stale_s
                 ));
             }
             if self
@@ -163,7 +80,8 @@ impl Fly<'_> {
                 .is_none_or(|t| t.elapsed().as_secs_f64() >= self.period_s)
             {
                 self.last_brake_sent = Some(Instant::now());
-                self.send_setpoint(&Setpoint::HOLD);
+                let out = self.pilot.step_without_state(self.t());
+                self.send_setpoint(&out.setpoint);
             }
         }
     }

@@ -5,6 +5,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use escapefield_onboard::pilot::PilotStatus;
 use escapefield_onboard::planner::PlanOutput;
 use escapefield_onboard::types::{Setpoint, VehicleState};
 use glam::DVec3;
@@ -23,6 +24,8 @@ pub struct FlyRow {
     pub setpoint: Setpoint,
     /// The planner's output, if the planner made the setpoint.
     pub plan: Option<PlanOutput>,
+    /// The pilot's status, when the pilot made the setpoint (not while engaging).
+    pub status: Option<PilotStatus>,
     /// Engage phase or failsafe in force ("engaged", "streaming", "gme-stale", ...).
     pub mode: &'static str,
     /// Estimated GME position, m (NaN-free: zero when none).
@@ -106,7 +109,7 @@ pub fn write_csv(rows: &[FlyRow], path: &Path) -> std::io::Result<()> {
         rec.extend(vec3(f.escape_mps));
         rec.push(r.plan.map_or(String::new(), |p| p.escape_case.to_string()));
         rec.push(r.plan.map_or(String::new(), |p| p.escape_side.to_string()));
-        rec.push(r.plan.map_or(String::new(), |p| p.status.to_string()));
+        rec.push(r.status.map_or(String::new(), |s| s.as_str().to_string()));
         rec.push(r.mode.to_string());
         rec.push(num(r.gme_m.x));
         rec.push(num(r.gme_m.y));

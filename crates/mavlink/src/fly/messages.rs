@@ -65,8 +65,8 @@ impl Fly<'_> {
                     self.counters.states += 1;
                     self.state = Some(s);
                     self.state_wall = Some(Instant::now());
-                    if self.fs.state_lost {
-                        self.fs.state_lost = false;
+                    if self.state_lost {
+                        self.state_lost = false;
                         self.activate = true;
                         self.event("vehicle state back: resuming".into());
                     }
@@ -157,8 +157,9 @@ impl Fly<'_> {
                     if (r.t_s - now).abs() > 5.0 {
                         r.t_s = now;
                     }
-                    let i = usize::from(r.facing == Facing::Down);
-                    self.vertical[i] = Some(r);
+                    if let Some(pose) = self.poses.latest() {
+                        self.pilot.push_vertical(vertical_reading(&r, &pose));
+                    }
                 }
                 Err(_) => self.counters.sensor_rejected += 1,
             },
@@ -269,9 +270,7 @@ impl Fly<'_> {
                 self.now_s = Some(t_s);
                 self.poses = PoseHistory::default();
                 self.next_tick_s = None;
-                self.perception = Perception::new(PerceptionConfig::from_limits(&self.limits));
-                self.estimator = GmeEstimator::new(*self.estimator.config());
-                self.last_obstacle_s = None;
+                self.pilot.reset();
                 self.activate = true;
             }
             Some(now) if t_s <= now => {}
@@ -292,7 +291,7 @@ impl Fly<'_> {
             self.counters.gme_arrival_stamped += 1;
         }
         self.counters.gme_reports += 1;
-        self.estimator.push(GmeReport {
+        self.pilot.push_gme(GmeReport {
             t_s,
             pos_m: fix.pos_m,
         });

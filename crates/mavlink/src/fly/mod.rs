@@ -9,11 +9,14 @@
 //! type_mask 3527, or 2503 with a yaw toward the GME). ENU becomes NED only
 //! in [`crate::frames`].
 //!
-//! Failsafes, each logged: GME reports stale ([`config::FailsafeSection::gme_stale_s`]):
-//! hold position at altitude; obstacle data stale
-//! ([`config::FailsafeSection::obstacle_stale_s`]): brake to zero horizontal velocity;
-//! the autopilot leaves the commanded mode or disarms: stop sending and say
-//! so; no HEARTBEAT: stop; malformed or foreign messages: ignored and counted.
+//! The on-board loop is the [`Pilot`] (the same one `escapefield run` and the
+//! benchmark fly): `fly` only feeds it the autopilot's messages and clock
+//! and sends what it returns. The pilot's failsafes (GME reports stale:
+//! hold position at altitude; range data stale: brake to zero horizontal
+//! velocity; no vehicle state: zero velocity), with their thresholds in
+//! [`FailsafeConfig`], are logged as events; the bridge's own stops: the
+//! autopilot leaves the commanded mode or disarms: stop sending and say so;
+//! no HEARTBEAT: stop; malformed or foreign messages: ignored and counted.
 
 pub mod config;
 pub mod engage;
@@ -24,9 +27,8 @@ mod messages;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use escapefield_onboard::gme::{GmeEstimate, GmeEstimator, GmeEstimatorConfig, GmeReport};
-use escapefield_onboard::perception::{Perception, PerceptionConfig, TrackedObstacle};
-use escapefield_onboard::planner::{PlanInput, PlanOutput, Planner};
+use escapefield_onboard::gme::GmeReport;
+use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
 use escapefield_onboard::types::{Setpoint, VehicleLimits, VehicleState};
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
@@ -40,8 +42,8 @@ use crate::frames::{enu_to_ned, ned_to_enu, world_from_body, yaw_enu_to_ned, yaw
 use crate::geodetic::{LatLonAlt, LocalOrigin};
 use crate::inputs::{
     boot_time_of_usec, decode_distance_sensor, decode_obstacle_distance, gme_from_follow_target,
-    gme_from_global_position, vehicle_state, vertical_obstacle, CloudAssembler, Facing, GmeFix,
-    Grid3d, Pose, PoseHistory, RawRing, VerticalRange,
+    gme_from_global_position, vehicle_state, vertical_reading, CloudAssembler, GmeFix, Grid3d,
+    Pose, PoseHistory, RawRing,
 };
 use crate::link::{Link, LinkError};
 use crate::modes::{follow_mode, is_follow_mode, mode_name, px4_main_sub, Firmware};
@@ -118,17 +120,6 @@ struct Autopilot {
     in_air: Option<bool>,
 }
 
-/// Failsafes in force.
-#[derive(Debug, Clone, Default)]
-struct Failsafes {
-    /// GME stale: the point held, m.
-    gme_hold_m: Option<DVec3>,
-    /// Obstacle data stale: the altitude held, m.
-    obstacle_hold_z_m: Option<f64>,
-    /// No vehicle state.
-    state_lost: bool,
-}
-
 struct Fly<'a> {
     cfg: &'a FlyConfig,
     arm_and_takeoff: bool,
@@ -138,9 +129,8 @@ struct Fly<'a> {
     decoder: Decoder,
     enc: Encoder,
     limits: VehicleLimits,
-    planner: Box<dyn Planner>,
-    perception: Perception,
-    estimator: GmeEstimator,
+    failsafe: FailsafeConfig,
+    pilot: Pilot,
     grid: Grid3d,
     ap: Option<Autopilot>,
     now_s: Option<f64>,
@@ -152,16 +142,14 @@ struct Fly<'a> {
     origin_from_gps: bool,
     home_m: Option<DVec3>,
     pending_ring: Option<RawRing>,
-    vertical: [Option<VerticalRange>; 2],
     clouds: CloudAssembler,
-    last_obstacle_s: Option<f64>,
     phase: Phase,
     next_tick_s: Option<f64>,
     period_s: f64,
     last_sp: Setpoint,
     last_send_s: Option<f64>,
     activate: bool,
-    fs: Failsafes,
+    state_lost: bool,
     counters: FlyCounters,
     events: Vec<(f64, String)>,
     rows: Vec<FlyRow>,
@@ -192,14 +180,15 @@ impl<'a> Fly<'a> {
                 escapefield_onboard::planner::PlannerKind::from_name(name).ok_or_else(|| {
                     config::ConfigError::Value {
                         file: "--planner".into(),
+                        line: 1,
+                        column: 1,
                         key: "planner".into(),
                         message: format!("unknown planner `{name}`"),
                     }
                 })?;
         }
-        let planner = escapefield_sim::make_planner(&cfg.scenario, planner_kind)
-            .map_err(config::ConfigError::from)?;
-        let limits = cfg.limits();
+        let pilot = cfg.pilot(planner_kind)?;
+        let limits = pilot.config().limits;
         let link = Link::open(&args.connect)?;
         let period_s = 1.0 / limits.control_rate_hz.max(1e-3);
         Ok(Fly {
@@ -211,12 +200,8 @@ impl<'a> Fly<'a> {
             decoder: Decoder::new(),
             enc: Encoder::new(cfg.mavlink.system_id, cfg.mavlink.component_id),
             limits,
-            planner,
-            perception: Perception::new(PerceptionConfig::from_limits(&limits)),
-            estimator: GmeEstimator::new(GmeEstimatorConfig {
-                stale_after_s: cfg.failsafe.gme_stale_s,
-                ..GmeEstimatorConfig::default()
-            }),
+            failsafe: pilot.config().failsafe,
+            pilot,
             grid: cfg.grid_3d(),
             ap: None,
             now_s: None,
@@ -228,16 +213,14 @@ impl<'a> Fly<'a> {
             origin_from_gps: false,
             home_m: None,
             pending_ring: None,
-            vertical: [None, None],
             clouds: CloudAssembler::default(),
-            last_obstacle_s: None,
             phase: Phase::WaitAutopilot,
             next_tick_s: None,
             period_s,
             last_sp: Setpoint::HOLD,
             last_send_s: None,
             activate: false,
-            fs: Failsafes::default(),
+            state_lost: false,
             counters: FlyCounters::default(),
             events: Vec::new(),
             rows: Vec::new(),
@@ -336,7 +319,7 @@ impl<'a> Fly<'a> {
         self.phase_setpoints += 1;
         self.phase_first_sp_s
             .get_or_insert(self.now_s.unwrap_or(0.0));
-        if !self.fs.state_lost {
+        if !self.state_lost {
             // The rate counts the planner's ticks, not the wall-clock brakes.
             self.stream_count += 1;
             let now = (self.t(), Instant::now());
@@ -380,7 +363,7 @@ impl<'a> Fly<'a> {
                     | Phase::Arming { .. }
             );
             if streaming
-                && !self.fs.state_lost
+                && !self.state_lost
                 && self
                     .last_send_s
                     .is_some_and(|t| t_s - t >= 0.5 * self.period_s - 1e-6)
@@ -399,16 +382,14 @@ impl<'a> Fly<'a> {
         self.tick(t_s);
     }
 
-    /// Takes the obstacle data received since the last tick into perception.
+    /// Hands the obstacle data received since the last tick to the pilot.
     fn perceive(&mut self, state: &VehicleState) {
         let now = state.t_s;
         if let Some(ring) = self.pending_ring.take() {
             if let Some(pose) = self.poses.at(ring.t_s) {
                 let scan = ring.to_scan(&pose);
-                self.perception.update_scan(&scan, state);
+                self.pilot.push_scan(&scan, state);
                 self.counters.scans_2d += 1;
-                self.last_obstacle_s =
-                    Some(self.last_obstacle_s.map_or(ring.t_s, |t| t.max(ring.t_s)));
             }
         }
         if let Some(mut cloud) = self.clouds.take() {
@@ -417,41 +398,37 @@ impl<'a> Fly<'a> {
             }
             if let Some(pose) = self.poses.at(cloud.t_s) {
                 let scan = cloud.to_scan(&pose, &self.grid);
-                self.perception.update_scan(&scan, state);
+                self.pilot.push_scan(&scan, state);
                 self.counters.scans_3d += 1;
-                self.last_obstacle_s =
-                    Some(self.last_obstacle_s.map_or(cloud.t_s, |t| t.max(cloud.t_s)));
             }
         }
     }
 
-    fn obstacles(&self, now: f64) -> Vec<TrackedObstacle> {
-        let mut obs = self.perception.obstacles().to_vec();
-        if let Some(pose) = self.poses.latest() {
-            for r in self.vertical.iter().flatten() {
-                if now - r.t_s <= self.cfg.failsafe.obstacle_stale_s {
-                    obs.extend(vertical_obstacle(
-                        r,
-                        &pose,
-                        self.perception.config().ground_margin_m,
-                    ));
-                }
-            }
+    /// The pilot's failsafe events, into the flight's events.
+    fn pilot_events(&mut self) {
+        for (_, text) in self.pilot.take_events() {
+            self.event(text);
         }
-        obs
     }
 
     fn tick(&mut self, t_s: f64) {
         let Some(state) = self.state else { return };
         self.perceive(&state);
-        let estimate = self.estimator.estimate(t_s);
-        let obstacles = self.obstacles(t_s);
-        let (sp, plan, mode): (Option<Setpoint>, Option<PlanOutput>, &'static str) = match &self
-            .phase
-        {
+        let (sp, out, mode): (Option<Setpoint>, Option<_>, &'static str) = match &self.phase {
             Phase::Engaged => {
-                let (sp, plan, mode) = self.engaged_setpoint(t_s, &state, &estimate, &obstacles);
-                (Some(sp), plan, mode)
+                if self.activate {
+                    self.activate = false;
+                    let last = self.last_sp;
+                    self.pilot.activate(t_s, &last, &state);
+                }
+                let out = self.pilot.step(t_s, &state);
+                self.pilot_events();
+                let mode = if out.status.is_failsafe() {
+                    out.status.as_str()
+                } else {
+                    "engaged"
+                };
+                (Some(out.setpoint), Some(out), mode)
             }
             Phase::Streaming { .. } => (Some(Setpoint::HOLD), None, "streaming"),
             Phase::RequestMode { .. } => (Some(Setpoint::HOLD), None, "requesting-mode"),
@@ -462,11 +439,13 @@ impl<'a> Fly<'a> {
         };
         if let Some(sp) = sp {
             self.send_setpoint(&sp);
+            let estimate = out.map_or_else(|| self.pilot.gme_estimate(t_s), |o| o.gme);
             self.rows.push(FlyRow {
                 t_s,
                 vehicle: state,
                 setpoint: sp,
-                plan,
+                plan: out.and_then(|o| o.plan),
+                status: out.map(|o| o.status),
                 mode,
                 gme_m: if estimate.valid {
                     estimate.pos_m
@@ -474,7 +453,7 @@ impl<'a> Fly<'a> {
                     DVec3::ZERO
                 },
                 gme_age_s: estimate.age_s,
-                obstacles: obstacles.len(),
+                obstacles: out.map_or(0, |o| o.obstacles),
             });
         }
     }
@@ -519,7 +498,7 @@ pub fn fly(cfg: &FlyConfig, args: &FlyArgs) -> Result<FlyOutcome, FlyError> {
     if !f.quiet {
         eprintln!(
             "fly: planner {} on {}{}",
-            f.planner.name(),
+            f.pilot.planner_name(),
             args.connect,
             if args.arm_and_takeoff {
                 ", will arm and take off"

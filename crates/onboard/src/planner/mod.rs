@@ -81,6 +81,8 @@ pub enum Status {
     Braking,
     /// No GME report for too long: holding position at altitude.
     GmeStale,
+    /// No range data for too long: braking to zero horizontal velocity.
+    RangeStale,
 }
 
 macro_rules! names {
@@ -107,6 +109,7 @@ names!(Status {
     Emergency => "emergency",
     Braking => "braking",
     GmeStale => "gme-stale",
+    RangeStale => "range-stale",
 });
 
 /// One planner cycle's result.
@@ -131,8 +134,39 @@ pub trait Planner: Send {
     /// Takes over from `last_setpoint` (the setpoint in force) at `t_s`, so that
     /// the first planned setpoint does not step.
     fn activate(&mut self, t_s: f64, last_setpoint: &Setpoint, vehicle: &VehicleState);
-    /// One cycle: the setpoint and what acted.
-    fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput;
+    /// One cycle: the setpoint and what acted (the planner's own law, after
+    /// the climb; a hold when the GME estimate cannot be followed).
+    fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput {
+        self.plan_directed(input, Directive::Follow)
+    }
+    /// One cycle under a failsafe `directive` of the pilot
+    /// ([`crate::pilot::Pilot`] decides when; the planner's shared supervisor
+    /// shapes the setpoint, so that a hold and a brake go through the same
+    /// altitude band and limits as the law does).
+    fn plan_directed(&mut self, input: &PlanInput<'_>, directive: Directive) -> PlanOutput;
+}
+
+/// What the pilot asks of a planner this cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Directive {
+    /// Climb first (when the follow set-up says so), then the planner's law.
+    Follow,
+    /// GME reports stale: hold the position captured on entering, at the
+    /// minimum altitude or above once the climb is done. P-control with
+    /// `gain_per_s` (1/s), horizontal speed at most `max_speed_mps` (m/s).
+    HoldPosition {
+        /// Gain of the position hold, 1/s.
+        gain_per_s: f64,
+        /// Horizontal speed limit of the hold, m/s.
+        max_speed_mps: f64,
+    },
+    /// Range data stale: zero horizontal velocity at once (the autopilot
+    /// brakes at its own limits), the altitude captured on entering held
+    /// with `gain_per_s` (1/s).
+    Brake {
+        /// Gain of the altitude hold, 1/s.
+        gain_per_s: f64,
+    },
 }
 
 pub mod apf;
@@ -164,7 +198,7 @@ pub use relative::RelativeState;
 pub use repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 pub use supervisor::{
     Law, LawOutput, Supervised, Supervisor, ALTITUDE_BOUND_GAIN_PER_S, CLIMB_DONE_WITHIN_M,
-    HOLD_GAIN_PER_S, MAX_LEAD_S,
+    HOLD_GAIN_PER_S, HOLD_MAX_SPEED_MPS, MAX_LEAD_S,
 };
 pub use views::obstacle_views;
 pub use yaw::{face_gme_yaw, FACE_GME_MIN_DIST_M};

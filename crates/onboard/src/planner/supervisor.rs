@@ -9,7 +9,7 @@ use super::limiter::{SetpointLimiter, VERTICAL_ACCEL_MPS2};
 use super::registry::PlannerContext;
 use super::relative::RelativeState;
 use super::yaw::face_gme_yaw;
-use super::{EscapeCase, Forces, PlanInput, PlanOutput, Planner, Side, Status};
+use super::{Directive, EscapeCase, Forces, PlanInput, PlanOutput, Planner, Side, Status};
 use crate::gme::GmeEstimate;
 use crate::types::{Setpoint, VehicleLimits, VehicleState, YawMode};
 
@@ -23,6 +23,9 @@ pub const MAX_LEAD_S: f64 = 1.0;
 
 /// Gain of the position hold (climb and GME-stale), 1/s.
 pub const HOLD_GAIN_PER_S: f64 = 1.0;
+
+/// Horizontal speed limit of the GME-stale hold when no pilot sets one, m/s.
+pub const HOLD_MAX_SPEED_MPS: f64 = 3.0;
 
 /// Gain of the altitude band: the vertical speed toward a bound is at most this
 /// times the distance to it, 1/s.
@@ -72,6 +75,7 @@ pub struct Supervisor {
     climb_done: bool,
     climb_hold_m: Option<DVec3>,
     stale_hold_m: Option<DVec3>,
+    brake_hold_z_m: Option<f64>,
     limiter: SetpointLimiter,
     last_yaw_rad: Option<f64>,
 }
@@ -90,6 +94,7 @@ impl Supervisor {
             climb_done: false,
             climb_hold_m: None,
             stale_hold_m: None,
+            brake_hold_z_m: None,
             limiter: SetpointLimiter::new(ctx.limits.max_accel_mps2, ctx.limits.control_rate_hz),
             last_yaw_rad: None,
         }
@@ -111,14 +116,31 @@ impl Supervisor {
         self.last_yaw_rad = last_setpoint.yaw_rad.filter(|y| y.is_finite());
         self.climb_hold_m = vehicle.pos_m.is_finite().then_some(vehicle.pos_m);
         self.stale_hold_m = None;
+        self.brake_hold_z_m = None;
     }
 
-    /// One cycle around `law`.
-    pub fn plan<L: Law + ?Sized>(&mut self, law: &mut L, input: &PlanInput<'_>) -> PlanOutput {
+    /// One cycle around `law` under the pilot's `directive`.
+    pub fn plan<L: Law + ?Sized>(
+        &mut self,
+        law: &mut L,
+        input: &PlanInput<'_>,
+        directive: Directive,
+    ) -> PlanOutput {
         let v = sanitized(input.vehicle);
         if !self.limiter.is_started() {
             self.limiter.reset(v.vel_mps);
         }
+        if let Directive::Brake { gain_per_s } = directive {
+            return self.brake(&v, gain_per_s);
+        }
+        self.brake_hold_z_m = None;
+        let (hold_gain, hold_max) = match directive {
+            Directive::HoldPosition {
+                gain_per_s,
+                max_speed_mps,
+            } => (gain_per_s, max_speed_mps),
+            _ => (HOLD_GAIN_PER_S, HOLD_MAX_SPEED_MPS),
+        };
         let Some(pos) = v.pos_m.is_finite().then_some(v.pos_m) else {
             // No position: nothing to steer by; come to rest.
             return self.finish(
@@ -132,7 +154,7 @@ impl Supervisor {
         if pos.z >= min_alt - CLIMB_DONE_WITHIN_M {
             self.climb_done = true;
         }
-        let gme_ok = gme_usable(input.gme);
+        let gme_ok = gme_usable(input.gme) && directive == Directive::Follow;
         let mode = if self.ctx.follow.climb_first && !self.climb_done {
             Some(Override::Climb)
         } else if !gme_ok {
@@ -149,7 +171,7 @@ impl Supervisor {
                 vel.z = climb_speed_mps(&self.ctx.limits, pos.z);
                 hold_output(vel, Status::Climbing)
             }
-            Some(Override::Hold) => self.stale_hold(pos),
+            Some(Override::Hold) => self.stale_hold(pos, hold_gain, hold_max),
             None => {
                 let rel = RelativeState::new(input.gme, &v, &self.ctx.follow);
                 if rel.is_finite() {
@@ -164,16 +186,17 @@ impl Supervisor {
                     side_factor = law.sideways_accel_factor();
                     out
                 } else {
-                    self.stale_hold(pos)
+                    self.stale_hold(pos, hold_gain, hold_max)
                 }
             }
         };
         self.finish(&v, input.gme, out, side_factor)
     }
 
-    /// The GME-stale hold: P-control to the point captured on entering, at least
-    /// at the minimum altitude once the climb is done.
-    fn stale_hold(&mut self, pos: DVec3) -> LawOutput {
+    /// The GME-stale hold: P-control with `gain_per_s` to the point captured
+    /// on entering, at least at the minimum altitude once the climb is done,
+    /// horizontal speed at most `max_speed_mps`.
+    fn stale_hold(&mut self, pos: DVec3, gain_per_s: f64, max_speed_mps: f64) -> LawOutput {
         let floor = if self.climb_done {
             self.ctx.limits.min_altitude_m
         } else {
@@ -182,7 +205,42 @@ impl Supervisor {
         let hold = *self
             .stale_hold_m
             .get_or_insert(DVec3::new(pos.x, pos.y, pos.z.max(floor)));
-        hold_output((hold - pos) * HOLD_GAIN_PER_S, Status::GmeStale)
+        let mut vel = (hold - pos) * finite_or_zero(gain_per_s);
+        let h = vel.truncate().length();
+        let cap = finite_or_zero(max_speed_mps).max(0.0);
+        if h > cap && h > 0.0 {
+            vel.x *= cap / h;
+            vel.y *= cap / h;
+        }
+        hold_output(vel, Status::GmeStale)
+    }
+
+    /// The range-data-stale brake: zero horizontal velocity at once (the
+    /// autopilot brakes at its own limits), the altitude captured on entering
+    /// held with `gain_per_s`; the limiter restarts from it.
+    fn brake(&mut self, v: &VehicleState, gain_per_s: f64) -> PlanOutput {
+        let z = v.pos_m.z;
+        let hold_z = *self
+            .brake_hold_z_m
+            .get_or_insert(if z.is_finite() { z } else { 0.0 });
+        let vz = if z.is_finite() {
+            (hold_z - z) * finite_or_zero(gain_per_s)
+        } else {
+            0.0
+        };
+        let vel = self.ctx.limits.clamp_velocity(DVec3::new(0.0, 0.0, vz));
+        self.limiter.reset(vel);
+        PlanOutput {
+            // The yaw is left to the autopilot (type_mask 3527): it holds it.
+            setpoint: Setpoint {
+                vel_mps: vel,
+                yaw_rad: None,
+            },
+            forces: Forces::default(),
+            escape_case: EscapeCase::None,
+            escape_side: Side::None,
+            status: Status::RangeStale,
+        }
     }
 
     /// Altitude band, clamp, rate limiter, yaw.
@@ -273,6 +331,15 @@ fn gme_usable(gme: &GmeEstimate) -> bool {
         && gme.heading_rad.is_finite()
 }
 
+/// `x`, or 0 when it is not finite.
+fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
 /// The vehicle state with a non-finite velocity replaced by zero (a non-finite
 /// position is left for the caller to see).
 fn sanitized(v: &VehicleState) -> VehicleState {
@@ -318,7 +385,7 @@ impl<L: Law> Planner for Supervised<L> {
         self.supervisor.activate(last_setpoint, vehicle);
     }
 
-    fn plan(&mut self, input: &PlanInput<'_>) -> PlanOutput {
-        self.supervisor.plan(&mut self.law, input)
+    fn plan_directed(&mut self, input: &PlanInput<'_>, directive: Directive) -> PlanOutput {
+        self.supervisor.plan(&mut self.law, input, directive)
     }
 }
