@@ -7,6 +7,8 @@ use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand};
 use escapefield_onboard::planner::PlannerKind;
 
+mod commands;
+
 /// Escape-force obstacle avoidance for a drone following a ground vehicle.
 #[derive(Debug, Parser)]
 #[command(name = "escapefield", version, about)]
@@ -39,9 +41,9 @@ enum Command {
     Bench(escapefield_bench::BenchArgs),
     /// Fly the on-board planner against a PX4 or ArduPilot autopilot over MAVLink
     /// (the companion-computer program).
-    Fly(escapefield_mavlink::FlyArgs),
+    Fly(commands::fly::FlyArgs),
     /// Run a scenario with the simulator acting as a PX4-like autopilot on MAVLink.
-    Sim(escapefield_mavlink::SimArgs),
+    Sim(commands::sim::SimArgs),
     /// List the planners.
     Planners,
 }
@@ -70,8 +72,8 @@ fn run() -> Result<()> {
             println!("{}", report.text());
             Ok(())
         }
-        Command::Fly(args) => escapefield_mavlink::run_fly(&args),
-        Command::Sim(args) => escapefield_mavlink::run_sim(&args),
+        Command::Fly(args) => commands::fly::run(&args),
+        Command::Sim(args) => commands::sim::run(&args),
         Command::Planners => {
             for kind in PlannerKind::ALL {
                 println!("{:<10} {}", kind.name(), kind.description());

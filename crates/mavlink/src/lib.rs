@@ -1,15 +1,13 @@
-//! The MAVLink bridge of escapefield.
-//!
-//! - [`fly`]: `escapefield fly --connect URL`, the companion-computer program
-//!   that flies the on-board planner (`escapefield-onboard`, the same code the
-//!   simulator runs) against a PX4 or ArduPilot autopilot.
-//! - [`sim`]: `escapefield sim SCENARIO --mavlink URL`, the simulator acting as
-//!   a PX4-like autopilot.
+//! The MAVLink bridge of escapefield: `fly`, the companion-computer program
+//! that flies the on-board [`Pilot`](escapefield_onboard::pilot::Pilot)
+//! (the same one the simulator and the benchmark run) against a PX4 or
+//! ArduPilot autopilot. It depends on nothing of the simulator; the
+//! simulated autopilot that stands in for a real one is `escapefield-sitl`.
 //!
 //! The layers: [`link`] (UDP, TCP, serial bytes), [`codec`] (MAVLink frames,
 //! counted when malformed), [`frames`] and [`geodetic`] (NED, FRD and
-//! latitude/longitude exist only there), [`inputs`] (messages to the on-board
-//! inputs), [`modes`] (PX4 and ArduPilot flight modes).
+//! latitude/longitude exist only there), [`inputs`] (messages to the
+//! pilot's inputs), [`modes`] (PX4 and ArduPilot flight modes), [`fly`].
 
 #![warn(missing_docs)]
 
@@ -20,7 +18,5 @@ pub mod geodetic;
 pub mod inputs;
 pub mod link;
 pub mod modes;
-pub mod sim;
 
-pub use fly::{run_fly, FlyArgs};
-pub use sim::{run_sim, SimArgs};
+pub use fly::{fly, FlyOptions, FlyOutcome};

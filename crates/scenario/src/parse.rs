@@ -638,10 +638,21 @@ pub(crate) fn check_planner_tables(
             let DeValue::Table(inner) = spanned.get_ref() else {
                 continue;
             };
-            let field = inner
-                .iter()
-                .map(|(k, _)| k)
-                .find(|k| message.contains(&format!("`{}`", k.get_ref())));
+            let named = message
+                .split_once("unknown field `")
+                .and_then(|(_, rest)| rest.split('`').next())
+                .map(str::to_string);
+            let field = inner.iter().map(|(k, _)| k).find(|k| {
+                let k: &str = k.get_ref();
+                match &named {
+                    Some(n) => n == k,
+                    None => {
+                        message.contains(&format!("key `{k}`"))
+                            || message.contains(&format!("field `{k}`"))
+                            || message.contains(&format!("in `{k}`"))
+                    }
+                }
+            });
             let (span, key) = match field {
                 Some(k) => (k.span(), format!("{key}.{}", k.get_ref())),
                 None => (spanned.span(), key),

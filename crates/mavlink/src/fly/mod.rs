@@ -24,7 +24,6 @@ mod failsafe;
 pub mod log;
 mod messages;
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use escapefield_onboard::gme::GmeReport;
@@ -57,32 +56,22 @@ pub const TYPE_MASK_VELOCITY: u16 = 3527;
 /// Velocity and yaw type_mask (0x09C7): [`TYPE_MASK_VELOCITY`] with the yaw used.
 pub const TYPE_MASK_VELOCITY_YAW: u16 = 2503;
 
-/// The command line of `escapefield fly`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct FlyArgs {
+/// The settings of `escapefield fly` (the binary's command line fills
+/// them; see its `--help`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlyOptions {
     /// The autopilot link, e.g. `udpin:0.0.0.0:14540` (PX4 SITL's offboard
     /// port), `tcpout:127.0.0.1:5762` (ArduPilot SITL), `serial:/dev/ttyAMA0:921600`.
-    #[arg(long, value_name = "URL")]
     pub connect: String,
-    /// Config file (TOML; see docs/flying.md). Without it every key has its default.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
     /// Arm, take off to the minimum altitude and follow. Without it `fly`
     /// never arms or takes off: it engages once a pilot has the vehicle armed in the air.
-    #[arg(long)]
     pub arm_and_takeoff: bool,
     /// Planner name (overrides the config's `fly.planner`).
-    #[arg(long, value_name = "NAME")]
     pub planner: Option<String>,
-    /// Write fly.csv and fly-summary.json to this folder.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
     /// Give up when no autopilot HEARTBEAT arrives within this long, s
     /// (wall clock; 0 waits for ever).
-    #[arg(long, default_value_t = 0.0, value_name = "S")]
     pub wait_s: f64,
     /// Print only the summary.
-    #[arg(long)]
     pub quiet: bool,
 }
 
@@ -95,6 +84,9 @@ pub enum FlyError {
     /// The configuration is wrong.
     #[error(transparent)]
     Config(#[from] config::ConfigError),
+    /// A setting is out of range.
+    #[error("{0}")]
+    Setting(String),
 }
 
 /// What a flight did.
@@ -173,7 +165,13 @@ struct Fly<'a> {
 const RECV_SLICE: Duration = Duration::from_millis(5);
 
 impl<'a> Fly<'a> {
-    fn new(cfg: &'a FlyConfig, args: &FlyArgs) -> Result<Fly<'a>, FlyError> {
+    fn new(cfg: &'a FlyConfig, args: &FlyOptions) -> Result<Fly<'a>, FlyError> {
+        if !(args.wait_s.is_finite() && args.wait_s >= 0.0) {
+            return Err(FlyError::Setting(format!(
+                "--wait-s must be zero (wait for ever) or a positive number of seconds, got {}",
+                args.wait_s
+            )));
+        }
         let mut planner_kind = cfg.planner;
         if let Some(name) = &args.planner {
             planner_kind =
@@ -493,7 +491,7 @@ fn yaw_of(q: DQuat) -> f64 {
 
 /// Flies with `cfg` on the link of `args` until a stop reason: the
 /// autopilot left the mode, disarmed, the link was lost, or engaging failed.
-pub fn fly(cfg: &FlyConfig, args: &FlyArgs) -> Result<FlyOutcome, FlyError> {
+pub fn fly(cfg: &FlyConfig, args: &FlyOptions) -> Result<FlyOutcome, FlyError> {
     let mut f = Fly::new(cfg, args)?;
     if !f.quiet {
         eprintln!(
@@ -514,31 +512,4 @@ pub fn fly(cfg: &FlyConfig, args: &FlyArgs) -> Result<FlyOutcome, FlyError> {
         summary,
         rows: std::mem::take(&mut f.rows),
     })
-}
-
-/// `escapefield fly --connect URL [--config FILE]`: flies, writes the log
-/// with `--out`, prints the summary. A stop by the autopilot or the pilot
-/// (mode left, disarm, link lost) is a normal end; failing to engage is an error.
-pub fn run_fly(args: &FlyArgs) -> anyhow::Result<()> {
-    let cfg = match &args.config {
-        Some(p) => FlyConfig::load(p)?,
-        None => FlyConfig::defaults()?,
-    };
-    let outcome = fly(&cfg, args)?;
-    let s = &outcome.summary;
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)?;
-        log::write_csv(&outcome.rows, &dir.join("fly.csv"))?;
-        log::write_summary(s, &dir.join("fly-summary.json"))?;
-    }
-    println!("fly: {}", s.stop_reason);
-    println!(
-        "fly: {} setpoints at {:.1} Hz (autopilot clock), {:.1} s engaged; ignored: {} malformed frames, {} unknown messages, {} foreign, {} unused",
-        s.counters.setpoints_sent, s.setpoint_rate_hz, s.engaged_s, s.malformed, s.decode.unknown_id,
-        s.counters.foreign, s.counters.unused
-    );
-    if outcome.stop.is_failure() {
-        anyhow::bail!("fly: {}", outcome.stop);
-    }
-    Ok(())
 }

@@ -1,16 +1,10 @@
-//! Helpers shared by the integration tests: free loopback ports, the
-//! bridge's binary, bounded waits for child processes.
+//! Helpers shared by `fly`'s integration tests: a free loopback port, `fly`
+//! in a thread of the test process against a scripted autopilot
+//! ([`mock`]), its events.
 
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
-
-/// The bridge's own binary (`escapefield-mavlink fly|sim`).
-pub fn bin() -> &'static str {
-    env!("CARGO_BIN_EXE_escapefield-mavlink")
-}
 
 /// A UDP port on 127.0.0.1 that was free a moment ago.
 pub fn free_udp_port() -> u16 {
@@ -18,58 +12,10 @@ pub fn free_udp_port() -> u16 {
     s.local_addr().expect("local addr").port()
 }
 
-/// A fresh scratch folder under the target dir, for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("mavlink-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("create scratch dir");
-    dir
-}
-
-/// The repository root.
-pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// Starts the bridge with `args`, stdout and stderr into files `dir/NAME.out` and `dir/NAME.err`.
-pub fn spawn(dir: &Path, name: &str, args: &[&str]) -> Child {
-    let out = std::fs::File::create(dir.join(format!("{name}.out"))).expect("create out");
-    let err = std::fs::File::create(dir.join(format!("{name}.err"))).expect("create err");
-    Command::new(bin())
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(out)
-        .stderr(err)
-        .spawn()
-        .expect("spawn escapefield-mavlink")
-}
-
-/// Waits for `child` at most `limit`; kills it (and panics with `what`) past that.
-pub fn wait_bounded(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
-    let t0 = Instant::now();
-    loop {
-        if let Some(st) = child.try_wait().expect("try_wait") {
-            return st;
-        }
-        if t0.elapsed() > limit {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("{what} did not finish within {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// The text of `dir/NAME`.
-pub fn read(dir: &Path, name: &str) -> String {
-    std::fs::read_to_string(dir.join(name)).unwrap_or_default()
-}
-
 pub mod mock;
 
 use escapefield_mavlink::fly::config::FlyConfig;
-use escapefield_mavlink::fly::{fly, FlyArgs, FlyOutcome};
+use escapefield_mavlink::fly::{fly, FlyOptions, FlyOutcome};
 
 /// `fly` in a thread of the test process, on `udpin:127.0.0.1:PORT`, with config `text`.
 pub fn start_fly(
@@ -78,12 +24,10 @@ pub fn start_fly(
     arm_and_takeoff: bool,
 ) -> std::thread::JoinHandle<FlyOutcome> {
     let cfg = FlyConfig::parse_str(text, "test.toml").expect("test config");
-    let args = FlyArgs {
+    let args = FlyOptions {
         connect: format!("udpin:127.0.0.1:{port}"),
-        config: None,
         arm_and_takeoff,
         planner: None,
-        out: None,
         wait_s: 20.0,
         quiet: true,
     };

@@ -9,7 +9,7 @@
 //! `SKIPPED:` line (past the test harness's capture) and returns: skipped,
 //! never a pass of what was not run.
 
-mod common;
+mod support;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -17,7 +17,7 @@ use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 use std::time::Duration;
 
-use common::{free_udp_port, read, scratch, spawn, wait_bounded};
+use support::{free_udp_port, read, scratch, spawn, wait_bounded};
 
 /// What pip installs.
 const PACKAGES: &[&str] = &["pymavlink==2.4.50", "mavsdk==3.17.4"];

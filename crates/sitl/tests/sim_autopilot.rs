@@ -5,7 +5,7 @@
 use escapefield_mavlink::modes::{
     px4_custom_mode, PX4_AUTO_LOITER, PX4_MAIN_AUTO, PX4_MAIN_OFFBOARD,
 };
-use escapefield_mavlink::sim::autopilot::{Autopilot, Mode, Request};
+use escapefield_sitl::autopilot::{Autopilot, Mode, Request};
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::*;
 

@@ -11,8 +11,8 @@ use mavlink::dialects::ardupilotmega::{
     SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
-use crate::frames::{ned_to_enu, yaw_ned_to_enu};
-use crate::modes::{
+use escapefield_mavlink::frames::{ned_to_enu, yaw_ned_to_enu};
+use escapefield_mavlink::modes::{
     px4_custom_mode, px4_main_sub, Firmware, PX4_AUTO_LOITER, PX4_AUTO_TAKEOFF, PX4_MAIN_AUTO,
     PX4_MAIN_OFFBOARD, PX4_MAIN_POSCTL,
 };
@@ -56,7 +56,7 @@ impl Mode {
 
     /// The mode's name as PX4 shows it.
     pub fn name(&self) -> String {
-        crate::modes::mode_name(Firmware::Px4, self.custom_mode())
+        escapefield_mavlink::modes::mode_name(Firmware::Px4, self.custom_mode())
     }
 }
 

@@ -3,7 +3,7 @@
 //! `escapefield_sim::run` on the same scenario (no collision, the same side
 //! taken at every obstacle).
 
-mod common;
+mod support;
 
 use std::time::Duration;
 
@@ -11,7 +11,7 @@ use escapefield_eval::compute_metrics;
 use escapefield_onboard::planner::PlannerKind;
 use serde_json::Value;
 
-use common::{free_udp_port, read, repo, scratch, spawn, wait_bounded};
+use support::{free_udp_port, read, repo, scratch, spawn, wait_bounded};
 
 /// One MAVLink flight of exp1: returns (sim's metrics.json, fly's summary).
 fn fly_exp1(

@@ -11,8 +11,8 @@ use mavlink::dialects::ardupilotmega::{
     STATUSTEXT_DATA, SYS_STATUS_DATA,
 };
 
-use crate::frames::{enu_to_ned, euler_ned_frd, flu_to_frd, yaw_enu_to_ned};
-use crate::geodetic::LocalOrigin;
+use escapefield_mavlink::frames::{enu_to_ned, euler_ned_frd, flu_to_frd, yaw_enu_to_ned};
+use escapefield_mavlink::geodetic::LocalOrigin;
 
 /// A HEARTBEAT.
 pub fn heartbeat(

@@ -11,7 +11,7 @@ use mavlink::dialects::ardupilotmega::{
     OBSTACLE_DISTANCE_3D_DATA, OBSTACLE_DISTANCE_DATA,
 };
 
-use crate::frames::flu_to_frd;
+use escapefield_mavlink::frames::flu_to_frd;
 
 /// Sectors of OBSTACLE_DISTANCE.
 pub const SECTORS: usize = 72;

@@ -18,11 +18,11 @@ use mavlink::dialects::ardupilotmega::{
 use super::autopilot::{Autopilot, Mode, Request};
 use super::sensors::{self, Thinning};
 use super::telemetry;
-use super::{SimArgs, SimFaceError, SimOutcome};
-use crate::codec::{Decoder, Encoder, Frame, Msg};
-use crate::geodetic::{LatLonAlt, LocalOrigin};
-use crate::link::Link;
-use crate::modes::COMP_ID_AUTOPILOT;
+use super::{SimFaceError, SimOptions, SimOutcome};
+use escapefield_mavlink::codec::{Decoder, Encoder, Frame, Msg};
+use escapefield_mavlink::geodetic::{LatLonAlt, LocalOrigin};
+use escapefield_mavlink::link::Link;
+use escapefield_mavlink::modes::COMP_ID_AUTOPILOT;
 
 /// Lockstep waits at most this long (wall clock) for a setpoint, then runs on.
 const LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(500);
@@ -65,7 +65,7 @@ impl Outbox {
 /// The simulated autopilot with its world, link and log.
 pub(super) struct Face<'a> {
     scenario: &'a Scenario,
-    args: &'a SimArgs,
+    args: &'a SimOptions,
     link: Link,
     out: Outbox,
     decoder: Decoder,
@@ -95,7 +95,7 @@ pub(super) struct Face<'a> {
 
 impl<'a> Face<'a> {
     /// The autopilot of `scenario` on the (open) `link`, landed and disarmed at boot time 0.
-    pub(super) fn new(scenario: &'a Scenario, args: &'a SimArgs, link: Link) -> Face<'a> {
+    pub(super) fn new(scenario: &'a Scenario, args: &'a SimOptions, link: Link) -> Face<'a> {
         let [lat, lon, alt] = scenario.world.origin_lat_lon_alt;
         let sim = Simulation::new(scenario);
         let start_m = sim.truth().pos_m;

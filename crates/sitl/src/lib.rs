@@ -15,75 +15,57 @@
 //! id). It runs in real time or `--speed-factor` times faster and logs the
 //! same [`RunLog`] as `escapefield run`, with empty force columns.
 
+#![warn(missing_docs)]
+
 pub mod autopilot;
 mod face;
 pub mod sensors;
 pub mod telemetry;
 
-use std::path::PathBuf;
-
 use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_sim::log::RunLog;
 
-use crate::codec::DecodeCounters;
-use crate::link::{Link, LinkError};
 use autopilot::AutopilotCounters;
+use escapefield_mavlink::codec::DecodeCounters;
+use escapefield_mavlink::link::{Link, LinkError};
 
-/// The command line of `escapefield sim SCENARIO --mavlink URL`.
-#[derive(Debug, Clone, clap::Args)]
-pub struct SimArgs {
-    /// The scenario file (TOML).
-    pub scenario: PathBuf,
+/// The settings of `escapefield sim SCENARIO --mavlink URL` (the binary's
+/// command line fills them; see its `--help` for the defaults).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
     /// The MAVLink link, e.g. `udpout:127.0.0.1:14540` (where PX4 SITL sends
     /// its offboard stream), `udpin:0.0.0.0:14550`, `tcpin:127.0.0.1:5760`.
-    #[arg(long, value_name = "URL")]
     pub mavlink: String,
     /// Simulated seconds per wall-clock second (1 = real time).
-    #[arg(long, default_value_t = 1.0, value_name = "X")]
     pub speed_factor: f64,
-    /// Output folder for metrics.json, trajectory.csv and the figures
-    /// (default `out/<scenario name>/mavlink`).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
     /// Offboard-loss time, s (PX4 COM_OF_LOSS_T): with no setpoint for this
     /// long OFFBOARD falls back to Hold.
-    #[arg(long, default_value_t = 1.0, value_name = "S")]
     pub of_loss_s: f64,
     /// System id of the autopilot.
-    #[arg(long, default_value_t = 1, value_name = "ID")]
     pub system_id: u8,
     /// System id of the GME's tracker, which sends its GLOBAL_POSITION_INT.
-    #[arg(long, default_value_t = 2, value_name = "ID")]
     pub gme_system_id: u8,
     /// Rate of LOCAL_POSITION_NED and ATTITUDE, Hz.
-    #[arg(long, default_value_t = 100.0, value_name = "HZ")]
     pub state_rate_hz: f64,
     /// 3-D lidar: send every N-th azimuth of its beams.
-    #[arg(long, default_value_t = 2, value_name = "N")]
     pub points_azimuth_stride: usize,
     /// 3-D lidar: send every N-th ring of its beams.
-    #[arg(long, default_value_t = 2, value_name = "N")]
     pub points_ring_stride: usize,
     /// 3-D lidar: at most this many OBSTACLE_DISTANCE_3D points per second
     /// (the default fits a 921600 baud telemetry link beside the state
     /// stream); 0 for no limit (a UDP link).
-    #[arg(long, default_value_t = 2000.0, value_name = "N")]
     pub points_per_second: f64,
     /// Give up when nothing has armed the vehicle within this long, s (wall clock).
-    #[arg(long, default_value_t = 300.0, value_name = "S")]
     pub wait_arm_s: f64,
     /// Simulated duration after arming, s (default: the scenario's `duration_s`).
-    #[arg(long, value_name = "S")]
     pub duration_s: Option<f64>,
     /// Lockstep with the companion: in OFFBOARD, before each physics step
     /// wait (up to 0.5 s of wall clock) until the setpoint of the latest
     /// control tick has come, as if the companion took no time. The
     /// companion must stamp its setpoints with the `time_boot_ms` of the
     /// state it planned on (`fly` does). Makes runs repeatable on a loaded machine.
-    #[arg(long)]
     pub lockstep: bool,
     /// Print only the summary.
-    #[arg(long)]
     pub quiet: bool,
 }
 
@@ -122,7 +104,7 @@ pub struct SimOutcome {
 }
 
 /// Runs `scenario` as a PX4-like autopilot on the MAVLink link `args.mavlink`.
-pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFaceError> {
+pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, SimFaceError> {
     if scenario.sensor.kind == SensorKind::Oracle {
         return Err(SimFaceError::Oracle(scenario.name.clone()));
     }
@@ -130,6 +112,12 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         return Err(SimFaceError::Setting(format!(
             "--speed-factor must be a positive number, got {}",
             args.speed_factor
+        )));
+    }
+    if args.points_azimuth_stride == 0 || args.points_ring_stride == 0 {
+        return Err(SimFaceError::Setting(format!(
+            "--points-azimuth-stride and --points-ring-stride must be at least 1, got {} and {}",
+            args.points_azimuth_stride, args.points_ring_stride
         )));
     }
     for (name, v) in [
@@ -156,34 +144,4 @@ pub fn simulate(scenario: &Scenario, args: &SimArgs) -> Result<SimOutcome, SimFa
         );
     }
     face.run()
-}
-
-/// `escapefield sim SCENARIO --mavlink URL`: runs it, writes metrics.json,
-/// trajectory.csv and the figures to the output folder, prints the summary.
-pub fn run_sim(args: &SimArgs) -> anyhow::Result<()> {
-    let scenario = escapefield_scenario::load(&args.scenario)?;
-    let outcome = simulate(&scenario, args)?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name).join("mavlink"));
-    let metrics = escapefield_eval::write_run_outputs(&outcome.log, &dir)?;
-    println!("{}", escapefield_eval::summary_text(&outcome.log, &metrics));
-    let c = &outcome.autopilot;
-    let d = &outcome.decode;
-    println!(
-        "mavlink  {} setpoints taken, {} refused; {} commands ({} refused); {} offboard losses; {} frames in, {} malformed, {} unknown; {:.1} s wall for {:.1} s simulated",
-        c.setpoints,
-        c.setpoints_rejected,
-        c.commands,
-        c.commands_refused,
-        c.offboard_losses,
-        d.frames,
-        d.malformed(),
-        d.unknown_id,
-        outcome.wall_s,
-        outcome.log.end_s
-    );
-    println!("written to {}", dir.display());
-    Ok(())
 }
