@@ -3,7 +3,7 @@
 //! summary.
 //!
 //! The files a run writes and the definitions of their fields are those of
-//! the section "What a run writes in DIR" of `shared/spec/interfaces.md`.
+//! the section "What a run writes in DIR" of `docs/interfaces.md`.
 //! Everything is computed from the [`RunLog`] alone (the obstacles' motion is
 //! deterministic, so the world is re-created from the log's scenario).
 

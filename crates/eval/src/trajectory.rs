@@ -9,7 +9,7 @@ use crate::error::EvalError;
 use crate::metrics::Analysis;
 
 /// The columns of `trajectory.csv`, in order. The first 28 are those of
-/// `shared/spec/interfaces.md`; the rest are extras: the drone's yaw (rad),
+/// `docs/interfaces.md`; the rest are extras: the drone's yaw (rad),
 /// the GME's height, velocity (m/s) and heading (rad), and the drone's track
 /// offset (m; left and up positive). The planner step's wall time is not a
 /// column: it differs from run to run, and the same scenario and seed must

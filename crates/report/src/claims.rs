@@ -1,4 +1,4 @@
-//! The claims table: every expectation of `shared/spec/paper-experiments.md`,
+//! The claims table: every expectation the paper's experiments set,
 //! the paper's words behind it, the number measured in our runs, and whether
 //! it reproduced (with the reason when not). Everything is computed from the
 //! runs; nothing here knows what a planner will do.

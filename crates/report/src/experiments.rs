@@ -1,4 +1,4 @@
-//! The paper's experiments (`shared/spec/paper-experiments.md`): which scenario
+//! The paper's experiments: which scenario
 //! file of `scenarios/paper/` each uses, with which planners, and what the
 //! paper shows with it.
 

@@ -1,5 +1,5 @@
 //! The paper reproduction (`escapefield paper`): every experiment of the
-//! paper (`shared/spec/paper-experiments.md`) flown with every planner it
+//! paper flown with every planner it
 //! involves, in parallel, then the claims table, the figures like the paper's
 //! Figs. 6 to 9 and the metrics tables, written as `report.md` and a
 //! self-contained `report.html`.

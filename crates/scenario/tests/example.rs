@@ -9,9 +9,7 @@ mod common;
 
 #[test]
 fn interfaces_example_parses_to_the_documented_values() {
-    let Some(example) = common::interfaces_example() else {
-        return;
-    };
+    let example = common::interfaces_example();
     let s = parse_str(&example, "example.toml").unwrap();
     assert_eq!(s.name, "paper-exp1");
     assert_eq!(s.description, "");
@@ -110,9 +108,16 @@ fn interfaces_example_parses_to_the_documented_values() {
         s.obstacles[2].motion,
         MotionCfg::Velocity(DVec3::new(-3.0, 0.0, 0.0))
     );
-    // the `[[obstacle]]` headers of the example are on lines 59, 66 and 72
+    // each obstacle carries the line of its `[[obstacle]]` header in the example
+    let headers: Vec<usize> = example
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim() == "[[obstacle]]")
+        .map(|(k, _)| k + 1)
+        .collect();
+    assert_eq!(headers.len(), 3, "three obstacle headers in the example");
     let lines: Vec<usize> = s.obstacles.iter().map(|o| o.line).collect();
-    assert_eq!(lines, vec![59, 66, 72]);
+    assert_eq!(lines, headers);
     assert!(s.planner.is_empty());
 }
 
@@ -144,9 +149,7 @@ fn minimal_file_gets_every_default() {
 
 #[test]
 fn the_example_file_equals_the_minimal_file_plus_its_obstacles() {
-    let Some(example_text) = common::interfaces_example() else {
-        return;
-    };
+    let example_text = common::interfaces_example();
     let example = parse_str(&example_text, "example.toml").unwrap();
     let minimal = parse_str(
         "name = \"paper-exp1\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n",

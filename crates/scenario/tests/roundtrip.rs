@@ -17,9 +17,7 @@ fn round_trip(s: &Scenario) -> Scenario {
 
 #[test]
 fn the_example_round_trips() {
-    let Some(example) = common::interfaces_example() else {
-        return;
-    };
+    let example = common::interfaces_example();
     let s = parse_str(&example, "example.toml").unwrap();
     assert_eq!(round_trip(&s), s);
 }
@@ -203,9 +201,7 @@ fn one_thousand_random_scenarios_round_trip_exactly() {
 
 #[test]
 fn written_obstacles_carry_their_new_lines() {
-    let Some(example) = common::interfaces_example() else {
-        return;
-    };
+    let example = common::interfaces_example();
     let s = parse_str(&example, "example.toml").unwrap();
     let text = to_toml_string(&s);
     let back = parse_str(&text, "w.toml").unwrap();

@@ -1,6 +1,6 @@
 //! The metrics of one run (`metrics.json`), computed from its log.
 //!
-//! Definitions are those of `shared/spec/interfaces.md`, "What a run writes
+//! Definitions are those of `docs/interfaces.md`, "What a run writes
 //! in DIR". In short: the climb ends at the first row within 0.5 m of the
 //! minimum altitude (or above it); "after the climb" means from that row on
 //! (from the first row if the drone never got there); offsets are taken from

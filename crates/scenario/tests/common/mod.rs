@@ -1,19 +1,25 @@
-//! The scenario example of the interfaces spec, read from `../shared/spec/interfaces.md`
-//! beside the repository (the spec is not copied into the project).
+//! The scenario example of the project's interfaces document,
+//! `docs/interfaces.md`, read from the repository itself.
 
-use std::path::Path;
+use std::path::PathBuf;
 
-/// The first TOML block of the spec, or `None` (with a loud note) when the spec is not beside the repository.
-pub fn interfaces_example() -> Option<String> {
-    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/spec/interfaces.md");
-    let Ok(text) = std::fs::read_to_string(&spec) else {
-        eprintln!(
-            "SKIPPED: {} not found; the spec's example cannot be checked here",
-            spec.display()
-        );
-        return None;
-    };
-    let start = text.find("```toml\n")? + "```toml\n".len();
-    let end = start + text[start..].find("```")?;
-    Some(text[start..end].to_string())
+/// `docs/interfaces.md` of this repository.
+pub fn interfaces_doc() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/interfaces.md")
+}
+
+/// The first TOML block of `docs/interfaces.md`; panics when the document or the block is missing.
+pub fn interfaces_example() -> String {
+    let doc = interfaces_doc();
+    let text = std::fs::read_to_string(&doc)
+        .unwrap_or_else(|e| panic!("{} cannot be read: {e}", doc.display()));
+    let start = text
+        .find("```toml\n")
+        .unwrap_or_else(|| panic!("{}: no ```toml block", doc.display()))
+        + "```toml\n".len();
+    let end = start
+        + text[start..]
+            .find("```")
+            .unwrap_or_else(|| panic!("{}: the ```toml block is not closed", doc.display()));
+    text[start..end].to_string()
 }
