@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use escapefield_onboard::planner::PlannerKind;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_escapefield"))
 }
@@ -143,11 +145,27 @@ fn run_writes_metrics_trajectory_and_figures() {
 #[test]
 fn planners_lists_every_planner() {
     let o = bin().arg("planners").output().expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
-    for name in ["escape", "follow", "dapf", "apf"] {
+    let listed: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    // every planner of the registry, once each, in its order ...
+    let registry: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
+    assert_eq!(listed, registry, "listed:\n{text}");
+    // ... which are the six of docs/interfaces.md, each with its description
+    assert_eq!(
+        listed,
+        ["escape", "follow", "dapf", "apf", "bendyruler", "cp"],
+        "listed:\n{text}"
+    );
+    for k in PlannerKind::ALL {
         assert!(
-            text.lines().any(|l| l.starts_with(name)),
-            "{name} missing from:\n{text}"
+            text.lines()
+                .any(|l| l.starts_with(k.name()) && l.contains(k.description())),
+            "{} without its description in:\n{text}",
+            k.name()
         );
     }
 }

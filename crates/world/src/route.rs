@@ -744,8 +744,12 @@ mod tests {
         assert_eq!(empty.sample(1.0).pos_m, DVec3::ZERO);
     }
 
+    /// Samples taken close together in time agree with each other: the
+    /// distance driven grows by the mean sampled speed times the step, the
+    /// position moves by that distance (the chord of an arc a hair less), and
+    /// the sampled velocity is the rate of change of the sampled position.
     #[test]
-    fn sampling_is_pure_in_time() {
+    fn samples_close_in_time_agree_on_distance_position_and_velocity() {
         let pts = [
             DVec3::ZERO,
             DVec3::new(100.0, 0.0, 0.0),
@@ -757,9 +761,42 @@ mod tests {
             1.0,
             10.0,
         );
-        let a = r.sample(17.3);
-        let _ = r.sample(3.0);
-        assert_eq!(r.sample(17.3), a);
+        let dt = 0.01;
+        let end = r.finish_time_s() + 1.0;
+        let steps = (end / dt).ceil() as usize;
+        let mut prev = r.sample(0.0);
+        for k in 1..=steps {
+            let t = k as f64 * dt;
+            let s = r.sample(t);
+            let ds = s.dist_m - prev.dist_m;
+            assert!(ds >= 0.0, "t = {t:.2}: drove back {ds} m");
+            let expected = 0.5 * (s.speed_mps + prev.speed_mps) * dt;
+            // exact for a speed linear over the step; the speed's slope (at
+            // most the 1 m/s² limit either way) may change within it
+            assert!(
+                (ds - expected).abs() <= 0.5 * dt * dt + 1e-9,
+                "t = {t:.2}: drove {ds} m, mean speed times step {expected} m"
+            );
+            let moved = (s.pos_m - prev.pos_m).length();
+            assert!(
+                moved <= ds + 1e-9 && moved >= 0.999 * ds - 1e-9,
+                "t = {t:.2}: moved {moved} m for {ds} m along the route"
+            );
+            if k < steps {
+                let next = r.sample(t + dt);
+                let rate = (next.pos_m - prev.pos_m) / (2.0 * dt);
+                // the velocity changes at most at the centripetal plus the
+                // tangential acceleration, which bounds the central difference's error
+                let accel = s.speed_mps * s.speed_mps / 10.0 + 1.0;
+                assert!(
+                    (rate - s.vel_mps).length() <= 0.5 * accel * dt + 1e-6,
+                    "t = {t:.2}: velocity {} m/s, position changes at {rate} m/s",
+                    s.vel_mps
+                );
+            }
+            prev = s;
+        }
+        assert!(prev.finished && (prev.dist_m - r.length_m()).abs() < 1e-9);
     }
 
     /// Brute-force reference: speed rate-limited toward the plan and below the
