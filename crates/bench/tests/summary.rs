@@ -4,6 +4,8 @@ use escapefield_bench::evaluate::{Outcome, RunRecord};
 use escapefield_bench::stats::StepHistogram;
 use escapefield_bench::summary::{row_of, summarize};
 use escapefield_bench::{run_bench, BenchArgs};
+use escapefield_eval::compute_metrics;
+use escapefield_onboard::planner::PlannerKind;
 
 fn record(outcome: Outcome, excluded: bool, clearance: f64, excess: Option<f64>) -> RunRecord {
     let mut steps = StepHistogram::default();
@@ -160,23 +162,48 @@ fn run_bench_writes_the_summary_and_replayable_failures() {
             row["runs"].as_u64().unwrap()
         );
     }
-    // Every failed run has its scenario file, which reads back.
+    // Every failed run has its scenario file, which reads back and, flown
+    // again, fails the same way. `follow` (no avoidance) at 20 m/s into the
+    // intruders fails at least once, so that this is checked at all.
     let failures: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("failures.json")).unwrap()).unwrap();
-    let failed = report
+    let failed: Vec<&RunRecord> = report
         .records
         .iter()
         .filter(|r| r.outcome != Outcome::Success)
-        .count();
-    assert_eq!(failures.as_array().unwrap().len(), failed);
-    for r in report
-        .records
-        .iter()
-        .filter(|r| r.outcome != Outcome::Success)
-    {
+        .collect();
+    assert!(
+        failed.iter().any(|r| r.planner == "follow"),
+        "no failed run to replay: {:?}",
+        report
+            .records
+            .iter()
+            .map(|r| (&r.planner, r.seed, r.outcome))
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(failures.as_array().unwrap().len(), failed.len());
+    for r in failed {
         let file = out.join(r.scenario_file.as_ref().unwrap());
         let sc = escapefield_scenario::load(&file).unwrap();
         assert_eq!(sc.seed, r.seed);
+        let kind = PlannerKind::from_name(&r.planner).unwrap();
+        let m = compute_metrics(&escapefield_sim::run(&sc, kind).unwrap());
+        let replayed = if m.collided {
+            Outcome::Collision
+        } else if m.gme_lost {
+            Outcome::GmeLost
+        } else {
+            Outcome::Success
+        };
+        assert_eq!(
+            replayed,
+            r.outcome,
+            "{} seed {}: replayed {}",
+            r.planner,
+            r.seed,
+            file.display()
+        );
+        assert_eq!(m.first_collision_s, r.collision_s, "{}", file.display());
     }
     for f in [
         "summary.md",

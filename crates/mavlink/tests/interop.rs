@@ -5,9 +5,11 @@
 //!
 //! The packages go into a virtual environment under `target/`
 //! (`target/mavlink-interop-venv`), made once and reused. Where it cannot be
-//! made (no python3, or pip cannot reach PyPI) each test prints a loud
-//! `SKIPPED:` line (past the test harness's capture) and returns: skipped,
-//! never a pass of what was not run.
+//! made each test prints a loud `SKIPPED:` line (past the test harness's
+//! capture) that names the cause found (no python3; no `venv` module, or one
+//! without pip; PyPI out of reach; no release or wheel of a package for this
+//! python and platform, or a wheel that would not build) and returns:
+//! skipped, never a pass of what was not run.
 
 mod common;
 
@@ -50,10 +52,7 @@ fn make_venv() -> Result<PathBuf, String> {
         .output()
         .map_err(|e| format!("python3 cannot be run: {e}"))?;
     if !st.status.success() {
-        return Err(format!(
-            "python3 -m venv failed: {}",
-            String::from_utf8_lossy(&st.stderr).trim()
-        ));
+        return Err(venv_failure_cause(&String::from_utf8_lossy(&st.stderr)));
     }
     let out = Command::new(&python)
         .args([
@@ -72,11 +71,9 @@ fn make_venv() -> Result<PathBuf, String> {
         .output()
         .map_err(|e| format!("pip cannot be run: {e}"))?;
     if !out.status.success() {
-        let err = String::from_utf8_lossy(&out.stderr);
-        let tail: Vec<&str> = err.lines().rev().take(3).collect();
-        return Err(format!(
-            "pip could not install {wanted} from PyPI: {}",
-            tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
+        return Err(pip_failure_cause(
+            &wanted,
+            &String::from_utf8_lossy(&out.stderr),
         ));
     }
     std::fs::write(&marker, &wanted).map_err(|e| e.to_string())?;
@@ -87,6 +84,93 @@ fn make_venv() -> Result<PathBuf, String> {
         t0.elapsed().as_secs_f64()
     );
     Ok(python)
+}
+
+/// The last `n` lines of a tool's error output, joined on one line.
+fn tail(stderr: &str, n: usize) -> String {
+    let lines: Vec<&str> = stderr.trim().lines().rev().take(n).collect();
+    lines.into_iter().rev().collect::<Vec<_>>().join(" | ")
+}
+
+/// Why `python3 -m venv` failed, from its error output.
+fn venv_failure_cause(stderr: &str) -> String {
+    let cause = if stderr.contains("No module named venv") {
+        "python3 has no venv module (on Debian or Ubuntu: the python3-venv package)"
+    } else if stderr.contains("ensurepip") {
+        "python3 -m venv cannot put pip in the environment: ensurepip is missing (on Debian or \
+         Ubuntu: the python3-venv package)"
+    } else {
+        "python3 -m venv failed"
+    };
+    format!("{cause}: {}", tail(stderr, 3))
+}
+
+/// Why `pip install` failed, from its error output: PyPI out of reach, no
+/// release or wheel for this python and platform, a wheel that would not
+/// build, no pip in the environment, or else pip's own last lines.
+fn pip_failure_cause(wanted: &str, stderr: &str) -> String {
+    const NETWORK: &[&str] = &[
+        "Failed to establish a new connection",
+        "Temporary failure in name resolution",
+        "Name or service not known",
+        "Network is unreachable",
+        "Connection refused",
+        "ConnectTimeout",
+        "Read timed out",
+        "ProxyError",
+        "SSLError",
+        "Could not fetch URL",
+    ];
+    let cause = if stderr.contains("No module named pip") {
+        "the virtual environment has no pip".to_string()
+    } else if NETWORK.iter().any(|n| stderr.contains(n)) {
+        format!("PyPI cannot be reached to install {wanted}")
+    } else if stderr.contains("Failed building wheel")
+        || stderr.contains("Could not build wheels")
+        || stderr.contains("Failed to build")
+    {
+        format!("a package of {wanted} has no prebuilt wheel for this python and platform, and building one failed")
+    } else if stderr.contains("No matching distribution found")
+        || stderr.contains("Could not find a version that satisfies")
+    {
+        format!("PyPI has no release or wheel of {wanted} for this python and platform")
+    } else {
+        format!("pip install {wanted} failed")
+    };
+    format!("{cause}: {}", tail(stderr, 3))
+}
+
+#[test]
+fn a_skip_names_the_cause_pip_or_venv_reported() {
+    let wanted = PACKAGES.join(" ");
+    let offline = "WARNING: Retrying (Retry(total=4)) after connection broken by \
+                   'NewConnectionError(': Failed to establish a new connection: [Errno 101] \
+                   Network is unreachable')'\nERROR: Could not find a version that satisfies the \
+                   requirement pymavlink==2.4.50 (from versions: none)\nERROR: No matching \
+                   distribution found for pymavlink==2.4.50";
+    assert!(pip_failure_cause(&wanted, offline).starts_with("PyPI cannot be reached"));
+    let no_wheel = "ERROR: Could not find a version that satisfies the requirement \
+                    mavsdk==3.17.4 (from versions: 0.1.0, 1.0.0)\nERROR: No matching distribution \
+                    found for mavsdk==3.17.4";
+    let why = pip_failure_cause(&wanted, no_wheel);
+    assert!(why.starts_with("PyPI has no release or wheel"), "{why}");
+    assert!(why.contains("mavsdk==3.17.4"), "{why}");
+    let build = "  error: subprocess-exited-with-error\n  ERROR: Failed building wheel for \
+                 pymavlink\nERROR: Could not build wheels for pymavlink";
+    assert!(pip_failure_cause(&wanted, build).contains("building one failed"));
+    let no_pip = "/venv/bin/python: No module named pip";
+    assert!(pip_failure_cause(&wanted, no_pip).starts_with("the virtual environment has no pip"));
+    let ensurepip = "Error: Command '['/venv/bin/python', '-m', 'ensurepip', '--upgrade', \
+                     '--default-pip']' returned non-zero exit status 1.";
+    assert!(venv_failure_cause(ensurepip).contains("ensurepip is missing"));
+    assert!(venv_failure_cause("/usr/bin/python3: No module named venv")
+        .starts_with("python3 has no venv module"));
+    for why in [
+        pip_failure_cause(&wanted, no_wheel),
+        venv_failure_cause(ensurepip),
+    ] {
+        assert!(!why.contains("cannot be reached"), "{why}");
+    }
 }
 
 /// One interop test at a time: each runs real-time peers whose rates are
