@@ -2,6 +2,14 @@
 //! the paper's words behind it, the number measured in our runs, and whether
 //! it reproduced (with the reason when not). Everything is computed from the
 //! runs; nothing here knows what a planner will do.
+//!
+//! Each claim is evaluated from [`RunFacts`], what the claims read of a run
+//! (its scenario, metrics, passages and how far it got), by the function of
+//! its experiment: [`exp1_claims`], [`exp2_claims`], [`exp3_claims`],
+//! [`comparison_escape_claims`] and [`comparison_baseline_claims`].
+//! [`evaluate_claims`] runs them all on the report's runs; the integration
+//! tests (`tests/paper_claims.rs`) call them on the runs they fly, so the
+//! thresholds below are the only ones.
 
 use escapefield_eval::{Metrics, ObstacleMetrics, PassSide};
 use escapefield_onboard::planner::apf::ApfParams;
@@ -17,6 +25,45 @@ use crate::experiments::{
 use crate::fmt::{m, num2, opt_m};
 use crate::passage::{passage, Passage};
 use crate::runs::{PaperRun, Runs};
+
+/// What the claims read of one run.
+#[derive(Debug, Clone)]
+pub struct RunFacts<'a> {
+    /// The run's key (`<scenario>[-still]/<planner>`), for error messages.
+    pub key: String,
+    /// The scenario flown.
+    pub scenario: &'a Scenario,
+    /// Its metrics.
+    pub metrics: &'a Metrics,
+    /// How it passed each obstacle, in the scenario's order (see [`passage`]).
+    pub passages: Vec<Passage>,
+    /// The largest x the drone reached, m.
+    pub max_x_m: f64,
+}
+
+impl<'a> RunFacts<'a> {
+    /// The facts of a finished run.
+    pub fn of(r: &'a PaperRun) -> Self {
+        let n = r.metrics.obstacles.len();
+        RunFacts {
+            key: r.spec.key(),
+            scenario: r.scenario(),
+            metrics: &r.metrics,
+            passages: (0..n).map_while(|i| passage(&r.log, i)).collect(),
+            max_x_m: r
+                .log
+                .rows
+                .iter()
+                .map(|row| row.pos_m.x)
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+
+    /// The scenario flown.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.scenario
+    }
+}
 
 /// Largest sideways or vertical track offset while abeam of an obstacle that
 /// still counts as "no change of path", m.
@@ -77,6 +124,42 @@ pub struct Claim {
     pub reproduced: bool,
     /// Why not, when it did not reproduce.
     pub reason: Option<String>,
+    /// The named conditions and whether each was met (the parts of the
+    /// safety claims, each step of a growth with speed); the other conditions
+    /// count in `reproduced` and `reason` only.
+    pub conditions: Vec<Condition>,
+}
+
+impl Claim {
+    /// Whether its condition `name` was met; `None` when it has no such condition.
+    pub fn met(&self, name: &str) -> Option<bool> {
+        self.conditions
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.met)
+    }
+}
+
+/// One named condition of a claim.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Condition {
+    /// Its name: [`NO_COLLISION`], [`GME_KEPT`], [`CLEARANCE`], or
+    /// [`turn_start_step`] of two speeds.
+    pub name: String,
+    /// Whether the run met it.
+    pub met: bool,
+}
+
+/// The condition "no collision" of a safety claim.
+pub const NO_COLLISION: &str = "no collision";
+/// The condition "the GME kept" of a safety claim.
+pub const GME_KEPT: &str = "GME kept";
+/// The condition "the clearance at least 0.8 d0" of a safety claim.
+pub const CLEARANCE: &str = "clearance at least 0.8 d0";
+
+/// The condition of claim 2.5 that the turn starts farther out at `to_mps` than at `from_mps`.
+pub fn turn_start_step(from_mps: f64, to_mps: f64) -> String {
+    format!("turn start farther out at {to_mps:.0} than at {from_mps:.0} m/s")
 }
 
 /// What names a claim: its number, a short title, its experiment and scope, the paper's words.
@@ -106,28 +189,40 @@ impl Head {
     }
 }
 
-/// Collects the failed conditions of one claim.
+/// Collects the failed conditions of one claim, and the named ones met or not.
 #[derive(Debug, Default)]
-struct Checks(Vec<String>);
+struct Checks {
+    failed: Vec<String>,
+    named: Vec<Condition>,
+}
 
 impl Checks {
     /// Records `fail()` unless `ok`.
     fn check(&mut self, ok: bool, fail: impl FnOnce() -> String) {
         if !ok {
-            self.0.push(fail());
+            self.failed.push(fail());
         }
+    }
+
+    /// Records the condition `name`, and `fail()` unless `ok`.
+    fn check_named(&mut self, name: String, ok: bool, fail: impl FnOnce() -> String) {
+        self.named.push(Condition { name, met: ok });
+        self.check(ok, fail);
     }
 
     /// Records every failed condition of a safe, completed run: no collision,
     /// the GME kept, the clearance at least 0.8 d0.
-    fn safe(&mut self, r: &PaperRun) {
-        let mt = &r.metrics;
-        self.check(!mt.collided, || collision_text(mt));
-        self.check(!mt.gme_lost, || {
+    fn safe(&mut self, r: &RunFacts<'_>) {
+        let mt = r.metrics;
+        self.check_named(NO_COLLISION.to_string(), !mt.collided, || {
+            collision_text(mt)
+        });
+        self.check_named(GME_KEPT.to_string(), !mt.gme_lost, || {
             format!("lost the GME at {:.1} s", mt.gme_lost_s.unwrap_or(0.0))
         });
         let floor = clearance_floor_m(r.scenario());
-        self.check(
+        self.check_named(
+            CLEARANCE.to_string(),
             !mt.collided && mt.min_clearance_m.unwrap_or(f64::INFINITY) >= floor,
             || {
                 format!(
@@ -149,9 +244,9 @@ impl Checks {
             scope,
             paper,
         } = head;
-        let reproduced = self.0.is_empty();
+        let reproduced = self.failed.is_empty();
         let reason = (!reproduced).then(|| {
-            let mut text = self.0.join("; ");
+            let mut text = self.failed.join("; ");
             if let Some(n) = note {
                 text.push_str(". ");
                 text.push_str(&n);
@@ -168,6 +263,7 @@ impl Checks {
             measured,
             reproduced,
             reason,
+            conditions: self.named,
         }
     }
 }
@@ -206,24 +302,14 @@ fn outcome_text(mt: &Metrics) -> String {
 }
 
 /// Obstacle `i`'s metrics in a run and how the run passed it.
-fn seen(r: &PaperRun, i: usize) -> Result<(&ObstacleMetrics, Passage), ReportError> {
-    let o = r
-        .metrics
-        .obstacles
-        .get(i)
-        .ok_or_else(|| ReportError::MissingObstacle {
-            run: r.spec.key(),
-            index: i,
-        })?;
-    Ok((o, way(r, i)?))
-}
-
-/// How the run passed obstacle `i` (see [`passage`]).
-fn way(r: &PaperRun, i: usize) -> Result<Passage, ReportError> {
-    passage(&r.log, i).ok_or_else(|| ReportError::MissingObstacle {
-        run: r.spec.key(),
+fn seen<'a>(r: &RunFacts<'a>, i: usize) -> Result<(&'a ObstacleMetrics, Passage), ReportError> {
+    let missing = || ReportError::MissingObstacle {
+        run: r.key.clone(),
         index: i,
-    })
+    };
+    let o = r.metrics.obstacles.get(i).ok_or_else(missing)?;
+    let p = r.passages.get(i).copied().ok_or_else(missing)?;
+    Ok((o, p))
 }
 
 /// `went right (-5.31 m sideways, +0.08 m up passing its centre); abeam at most
@@ -333,17 +419,32 @@ fn needed_climb_m(s: &Scenario, i: usize) -> f64 {
 
 /// Every claim, in the paper's order, computed from the runs.
 pub fn evaluate_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
-    let mut claims = exp1_claims(runs)?;
-    claims.extend(exp2_claims(runs)?);
-    claims.extend(exp3_claims(runs)?);
-    claims.extend(comparison_claims(runs)?);
+    use ExperimentId::{Comparison, Exp1, Exp2, Exp3};
+    let facts = |spec: RunSpec| runs.get(&spec).map(RunFacts::of);
+    let escape = |e, file| facts(RunSpec::new(e, file, PlannerKind::Escape));
+    let mut claims = exp1_claims(&escape(Exp1, EXP1_FILE)?)?;
+    let exp2 = EXP2_FILES
+        .iter()
+        .map(|file| escape(Exp2, file))
+        .collect::<Result<Vec<_>, _>>()?;
+    claims.extend(exp2_claims(&exp2)?);
+    let still = facts(RunSpec {
+        variant: Variant::ObstaclesStill,
+        ..RunSpec::new(Exp3, EXP3_FILE, PlannerKind::Escape)
+    })?;
+    claims.extend(exp3_claims(&escape(Exp3, EXP3_FILE)?, &still)?);
+    let esc = escape(Comparison, COMPARISON_FILE)?;
+    claims.extend(comparison_escape_claims(&esc)?);
+    let dapf = facts(RunSpec::new(Comparison, COMPARISON_FILE, PlannerKind::Dapf))?;
+    let apf = facts(RunSpec::new(Comparison, COMPARISON_FILE, PlannerKind::Apf))?;
+    claims.extend(comparison_baseline_claims(&esc, &dapf, &apf)?);
     Ok(claims)
 }
 
-fn exp1_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+/// Claims 1.1 to 1.6, from the escape planner's run of experiment 1.
+pub fn exp1_claims(r: &RunFacts<'_>) -> Result<Vec<Claim>, ReportError> {
     use ClaimScope::EscapeAlone;
     use ExperimentId::Exp1;
-    let r = runs.get(&RunSpec::new(Exp1, EXP1_FILE, PlannerKind::Escape))?;
     let s = r.scenario();
     let mut out = Vec::new();
 
@@ -477,12 +578,12 @@ fn safety_claim(
     id: &str,
     title: &str,
     e: ExperimentId,
-    r: &PaperRun,
+    r: &RunFacts<'_>,
     paper: &'static str,
 ) -> Claim {
     let mut c = Checks::default();
     c.safe(r);
-    let mt = &r.metrics;
+    let mt = r.metrics;
     c.claim(
         Head::new(id, title, e, ClaimScope::EscapeAlone, paper),
         format!(
@@ -509,10 +610,10 @@ fn smoothness_claim(
     id: &str,
     title: &str,
     e: ExperimentId,
-    r: &PaperRun,
+    r: &RunFacts<'_>,
     paper: &'static str,
 ) -> Claim {
-    let mt = &r.metrics;
+    let mt = r.metrics;
     let allowed = blockers(mt);
     let mut c = Checks::default();
     c.check(mt.oscillations <= allowed, || {
@@ -585,14 +686,15 @@ pub fn box_feasibility_text(s: &Scenario) -> String {
     )
 }
 
-fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+/// Claims 2.1 to 2.5, from the escape planner's runs of experiment 2, one
+/// per speed in the order of [`EXP2_FILES`].
+pub fn exp2_claims(runs: &[RunFacts<'_>]) -> Result<Vec<Claim>, ReportError> {
     use ExperimentId::Exp2;
     let mut out = Vec::new();
     let mut turns: Vec<(f64, Option<f64>)> = Vec::new();
     let mut latest: Vec<String> = Vec::new();
     let (mut latest_max_m, mut range_m) = (0.0_f64, f64::INFINITY);
-    for (k, file) in EXP2_FILES.iter().enumerate() {
-        let r = runs.get(&RunSpec::new(Exp2, file, PlannerKind::Escape))?;
+    for (k, r) in runs.iter().enumerate() {
         let s = r.scenario();
         let v = gme_speed_mps(s);
         let (o, p) = seen(r, 0)?;
@@ -618,25 +720,24 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
             "at {v:.0} m/s: no collision, GME kept, min clearance ≥ 0.8 d0 = {}",
             m(clearance_floor_m(s))
         );
-        let measured = format!("{}; {}", outcome_text(&r.metrics), obstacle_text(&p, o));
+        let measured = format!("{}; {}", outcome_text(r.metrics), obstacle_text(&p, o));
         out.push(c.claim(head, expected, measured, Some(box_feasibility_text(s))));
     }
     let mut c = Checks::default();
     for w in turns.windows(2) {
         let ((v0, d0), (v1, d1)) = (w[0], w[1]);
-        c.check(matches!((d0, d1), (Some(a), Some(b)) if b > a), || {
-            match (d0, d1) {
-                (_, None) => format!("no turn start at {v1:.0} m/s"),
-                (None, Some(b)) => format!(
-                    "the turn starts {} out at {v1:.0} m/s, but there is none at {v0:.0} m/s",
-                    m(b)
-                ),
-                (Some(a), Some(b)) => format!(
-                    "the turn starts {} out at {v1:.0} m/s, not farther than {} at {v0:.0} m/s",
-                    m(b),
-                    m(a)
-                ),
-            }
+        let ok = matches!((d0, d1), (Some(a), Some(b)) if b > a);
+        c.check_named(turn_start_step(v0, v1), ok, || match (d0, d1) {
+            (_, None) => format!("no turn start at {v1:.0} m/s"),
+            (None, Some(b)) => format!(
+                "the turn starts {} out at {v1:.0} m/s, but there is none at {v0:.0} m/s",
+                m(b)
+            ),
+            (Some(a), Some(b)) => format!(
+                "the turn starts {} out at {v1:.0} m/s, not farther than {} at {v0:.0} m/s",
+                m(b),
+                m(a)
+            ),
         });
     }
     let measured: Vec<String> = turns
@@ -646,7 +747,7 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     out.push(
         c.claim(
             Head::new(
-                &format!("2.{}", EXP2_FILES.len() + 1),
+                &format!("2.{}", runs.len() + 1),
                 "the turn starts farther from the box the faster the GME",
                 Exp2,
                 ClaimScope::EscapeAlone,
@@ -673,14 +774,10 @@ fn exp2_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     Ok(out)
 }
 
-fn exp3_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
+/// Claims 3.1 and 3.2, from the escape planner's runs of experiment 3 as
+/// written (`r`) and with the intruder held still (`still`).
+pub fn exp3_claims(r: &RunFacts<'_>, still: &RunFacts<'_>) -> Result<Vec<Claim>, ReportError> {
     use ExperimentId::Exp3;
-    let spec = RunSpec::new(Exp3, EXP3_FILE, PlannerKind::Escape);
-    let r = runs.get(&spec)?;
-    let still = runs.get(&RunSpec {
-        variant: Variant::ObstaclesStill,
-        ..spec
-    })?;
     let (o, p) = seen(r, 0)?;
     let mut out = Vec::new();
 
@@ -706,7 +803,7 @@ fn exp3_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
              0.8 d0 = {}",
             m(clearance_floor_m(r.scenario()))
         ),
-        format!("{}; {}", outcome_text(&r.metrics), obstacle_text(&p, o)),
+        format!("{}; {}", outcome_text(r.metrics), obstacle_text(&p, o)),
         None,
     ));
 
@@ -758,15 +855,6 @@ fn exp3_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     Ok(out)
 }
 
-/// Largest x the drone reached, m.
-fn max_x_m(r: &PaperRun) -> f64 {
-    r.log
-        .rows
-        .iter()
-        .map(|row| row.pos_m.x)
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
 /// Whether the run collided with obstacle `i`.
 fn hit(mt: &Metrics, i: usize) -> bool {
     mt.collision_with.as_deref() == Some(format!("obstacle {i}").as_str())
@@ -781,16 +869,12 @@ fn far_x_m(s: &Scenario, ids: &[usize]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The escape and the comparison claims of section IV-B.
-fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
-    use ClaimScope::{Comparison, EscapeAlone};
+/// The escape force's claims of section IV-B, 4.1 to 4.4, from its run.
+pub fn comparison_escape_claims(esc: &RunFacts<'_>) -> Result<Vec<Claim>, ReportError> {
+    use ClaimScope::EscapeAlone;
     use ExperimentId::Comparison as Cmp;
-    let esc = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Escape))?;
-    let dapf = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Dapf))?;
-    let apf = runs.get(&RunSpec::new(Cmp, COMPARISON_FILE, PlannerKind::Apf))?;
     let s = esc.scenario();
     let floor = clearance_floor_m(s);
-    let pair_end_x = far_x_m(s, &[0, 1]);
     let mut out = Vec::new();
 
     // 4.1 escape straight through the pair
@@ -869,13 +953,29 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
          shown in the enlarged section of Fig. 9.",
     ));
 
+    Ok(out)
+}
+
+/// The claims of section IV-B that compare the escape force with D-APF and
+/// the general APF, or are about those alone: 4.5 to 4.10.
+pub fn comparison_baseline_claims(
+    esc: &RunFacts<'_>,
+    dapf: &RunFacts<'_>,
+    apf: &RunFacts<'_>,
+) -> Result<Vec<Claim>, ReportError> {
+    use ClaimScope::Comparison;
+    use ExperimentId::Comparison as Cmp;
+    let s = esc.scenario();
+    let pair_end_x = far_x_m(s, &[0, 1]);
+    let mut out = Vec::new();
+
     // 4.5 D-APF passes the pair
     let ((da, _), (db, _)) = (seen(dapf, 0)?, seen(dapf, 1)?);
     let mut c = Checks::default();
     for i in [0, 1] {
-        c.check(!hit(&dapf.metrics, i), || collision_text(&dapf.metrics));
+        c.check(!hit(dapf.metrics, i), || collision_text(dapf.metrics));
     }
-    let dapf_x = max_x_m(dapf);
+    let dapf_x = dapf.max_x_m;
     c.check(dapf_x > pair_end_x, || {
         format!(
             "never got past the pair (x ≤ {:.1} m; the pair ends at x = {pair_end_x:.1} m)",
@@ -919,7 +1019,7 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
             DAPF_CLIMB_M.1,
             m(needed_climb_m(s, 2))
         ),
-        format!("{}; {}", outcome_text(&dapf.metrics), obstacle_text(&p, o)),
+        format!("{}; {}", outcome_text(dapf.metrics), obstacle_text(&p, o)),
         Some(
             "Our D-APF is built from the paper's description of its ref. [20] (whose text is not \
              at hand, see docs/method.md), so its climb need not match the paper's"
@@ -928,7 +1028,7 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     ));
 
     // 4.7 fewer oscillations than D-APF
-    let (me, md) = (&esc.metrics, &dapf.metrics);
+    let (me, md) = (esc.metrics, dapf.metrics);
     let mut c = Checks::default();
     c.check(me.oscillations < md.oscillations, || {
         format!(
@@ -992,8 +1092,8 @@ fn comparison_claims(runs: &Runs) -> Result<Vec<Claim>, ReportError> {
     ));
 
     // 4.9 the general APF fails between the pair
-    let ma = &apf.metrics;
-    let apf_x = max_x_m(apf);
+    let ma = apf.metrics;
+    let apf_x = apf.max_x_m;
     let stuck = apf_x <= pair_end_x;
     let hit_pair = hit(ma, 0) || hit(ma, 1);
     let ((aa, _), (ab, _)) = (seen(apf, 0)?, seen(apf, 1)?);

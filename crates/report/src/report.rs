@@ -341,6 +341,7 @@ mod tests {
             measured: "0.01 m sideways".to_string(),
             reproduced,
             reason: (!reproduced).then(|| "moved 2.00 m sideways".to_string()),
+            conditions: Vec::new(),
         }
     }
 
