@@ -1227,3 +1227,270 @@ fn box_side_step_checks(p: &Passage, o: &ObstacleMetrics) -> Checks {
     });
     c
 }
+
+#[cfg(test)]
+mod tests {
+    //! The claims fed hand-made run facts: the verdict and the reason.
+
+    use std::path::PathBuf;
+
+    use super::*;
+
+    /// A paper scenario of this repository.
+    fn scenario(file: &str) -> Scenario {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/paper")
+            .join(format!("{file}.toml"));
+        escapefield_scenario::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// An obstacle passed with these offsets and clearance.
+    fn obstacle(
+        index: usize,
+        blocks: bool,
+        sideways_m: f64,
+        vertical_m: f64,
+        clear_m: f64,
+    ) -> ObstacleMetrics {
+        ObstacleMetrics {
+            index,
+            shape: "box".to_string(),
+            blocks_track: blocks,
+            side: PassSide::None,
+            min_clearance_m: clear_m,
+            closest_approach_s: 10.0,
+            closest_approach_m: DVec3::ZERO,
+            abeam: true,
+            max_sideways_offset_m: sideways_m,
+            max_vertical_offset_m: vertical_m,
+            turn_start_distance_m: None,
+            turn_start_s: None,
+            turn_start_m: None,
+        }
+    }
+
+    /// A completed run past `obstacles`, its clearance the smallest of theirs.
+    fn metrics(obstacles: Vec<ObstacleMetrics>, oscillations: u32) -> Metrics {
+        let min_clearance_m = obstacles.iter().map(|o| o.min_clearance_m).reduce(f64::min);
+        Metrics {
+            scenario: "hand-made".to_string(),
+            planner: "escape".to_string(),
+            completed: true,
+            collided: false,
+            first_collision_s: None,
+            collision_with: None,
+            collision_pos_m: None,
+            gme_lost: false,
+            gme_lost_s: None,
+            min_clearance_m,
+            path_length_m: 500.0,
+            duration_s: 60.0,
+            climb_end_s: Some(3.5),
+            tracking_error_rms_m: 5.0,
+            tracking_error_max_m: 10.0,
+            max_left_offset_m: 0.0,
+            max_right_offset_m: 0.0,
+            max_up_offset_m: 0.0,
+            max_down_offset_m: 0.0,
+            max_altitude_m: 10.0,
+            min_altitude_m: 10.0,
+            jerk_rms_mps3: 3.0,
+            oscillations,
+            sideways_reversals: oscillations,
+            vertical_reversals: 0,
+            planner_step_us_median: 30.0,
+            planner_step_us_p99: 300.0,
+            planner_step_us_max: 500.0,
+            steps: 1200,
+            obstacles,
+        }
+    }
+
+    fn passed(side: PassSide, sideways_m: f64, vertical_m: f64) -> Passage {
+        Passage {
+            side,
+            t_s: 20.0,
+            pos_m: DVec3::ZERO,
+            sideways_m,
+            vertical_m,
+        }
+    }
+
+    fn facts<'a>(s: &'a Scenario, mt: &'a Metrics, passages: Vec<Passage>) -> RunFacts<'a> {
+        RunFacts {
+            key: "hand-made/escape".to_string(),
+            scenario: s,
+            metrics: mt,
+            passages,
+            max_x_m: 500.0,
+        }
+    }
+
+    /// Experiment 1 flown as the paper says: the cylinder beside the path
+    /// left alone, the box side-stepped 5.5 m right, the lying cylinder
+    /// climbed 6.3 m, straight through the pair.
+    fn exp1_as_the_paper_says() -> (Metrics, Vec<Passage>) {
+        let mt = metrics(
+            vec![
+                obstacle(0, false, 0.1, 0.1, 1.5),
+                obstacle(1, true, 5.5, 0.2, 1.1),
+                obstacle(2, true, 0.2, 6.3, 1.0),
+                obstacle(3, false, 0.1, 0.1, 1.5),
+                obstacle(4, false, 0.1, 0.1, 1.5),
+            ],
+            2,
+        );
+        let passages = vec![
+            passed(PassSide::None, 0.1, 0.0),
+            passed(PassSide::Right, -5.5, 0.1),
+            passed(PassSide::Over, 0.1, 6.3),
+            passed(PassSide::None, 0.0, 0.1),
+            passed(PassSide::None, 0.0, 0.1),
+        ];
+        (mt, passages)
+    }
+
+    fn by_id<'c>(claims: &'c [Claim], id: &str) -> &'c Claim {
+        claims
+            .iter()
+            .find(|c| c.id == id)
+            .unwrap_or_else(|| panic!("no claim {id}"))
+    }
+
+    #[test]
+    fn experiment_1_as_the_paper_says_reproduces_every_claim() {
+        let s = scenario(EXP1_FILE);
+        let (mt, passages) = exp1_as_the_paper_says();
+        let claims = exp1_claims(&facts(&s, &mt, passages)).unwrap();
+        let ids: Vec<&str> = claims.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["1.1", "1.2", "1.3", "1.4", "1.5", "1.6"]);
+        for c in &claims {
+            assert!(c.reproduced, "{}: {:?}", c.id, c.reason);
+            assert_eq!(c.reason, None, "{}", c.id);
+        }
+        let safety = by_id(&claims, "1.5");
+        for name in [NO_COLLISION, GME_KEPT, CLEARANCE] {
+            assert_eq!(safety.met(name), Some(true), "{name}");
+        }
+        assert_eq!(safety.met("no such condition"), None);
+    }
+
+    #[test]
+    fn a_side_step_past_the_range_is_not_reproduced_and_says_by_how_much() {
+        let s = scenario(EXP1_FILE);
+        let (mut mt, mut passages) = exp1_as_the_paper_says();
+        mt.obstacles[1].max_sideways_offset_m = 7.5;
+        passages[1].sideways_m = -7.5;
+        let claims = exp1_claims(&facts(&s, &mt, passages)).unwrap();
+        let c = by_id(&claims, "1.2");
+        assert!(!c.reproduced);
+        assert_eq!(
+            c.reason.as_deref(),
+            Some("sideways offset 7.50 m outside 4.00 m to 7.00 m")
+        );
+        assert!(by_id(&claims, "1.1").reproduced);
+    }
+
+    #[test]
+    fn the_wrong_way_round_and_a_climb_when_none_was_needed_are_each_a_reason() {
+        let s = scenario(EXP1_FILE);
+        let (mut mt, mut passages) = exp1_as_the_paper_says();
+        passages[1] = passed(PassSide::Left, 5.5, 0.1);
+        mt.obstacles[0].max_vertical_offset_m = 2.0;
+        let claims = exp1_claims(&facts(&s, &mt, passages)).unwrap();
+        let side = by_id(&claims, "1.2");
+        assert!(!side.reproduced);
+        assert_eq!(side.reason.as_deref(), Some("went left of #1, not right"));
+        let unchanged = by_id(&claims, "1.1");
+        assert!(!unchanged.reproduced);
+        assert_eq!(
+            unchanged.reason.as_deref(),
+            Some("moved 2.00 m vertically abeam of #0 (> 0.50 m)")
+        );
+    }
+
+    #[test]
+    fn a_collision_fails_the_safety_claim_on_its_collision_and_clearance_only() {
+        let s = scenario(EXP1_FILE);
+        let (mut mt, passages) = exp1_as_the_paper_says();
+        mt.collided = true;
+        mt.completed = false;
+        mt.first_collision_s = Some(12.3);
+        mt.collision_with = Some("obstacle 1".to_string());
+        mt.min_clearance_m = Some(-0.1);
+        mt.obstacles[1].min_clearance_m = -0.1;
+        let claims = exp1_claims(&facts(&s, &mt, passages)).unwrap();
+        let c = by_id(&claims, "1.5");
+        assert!(!c.reproduced);
+        assert_eq!(c.met(NO_COLLISION), Some(false));
+        assert_eq!(c.met(GME_KEPT), Some(true));
+        assert_eq!(c.met(CLEARANCE), Some(false));
+        assert_eq!(
+            c.reason.as_deref(),
+            Some(
+                "collided with obstacle 1 at 12.30 s; min clearance -0.10 m < 0.8 d0 = 0.80 m \
+                 (at obstacle #1)"
+            )
+        );
+    }
+
+    #[test]
+    fn more_reversals_than_obstacles_in_the_way_is_not_smooth() {
+        let s = scenario(EXP1_FILE);
+        let (mut mt, passages) = exp1_as_the_paper_says();
+        mt.oscillations = 3;
+        let claims = exp1_claims(&facts(&s, &mt, passages)).unwrap();
+        let c = by_id(&claims, "1.6");
+        assert!(!c.reproduced);
+        assert_eq!(
+            c.reason.as_deref(),
+            Some("3 reversals for 2 obstacle(s) in the way")
+        );
+    }
+
+    #[test]
+    fn a_turn_start_that_stops_growing_fails_that_step_of_claim_2_5_only() {
+        let scenarios: Vec<Scenario> = EXP2_FILES.iter().map(|f| scenario(f)).collect();
+        let turn_starts = [12.0, 24.0, 24.0, 30.0];
+        let runs: Vec<Metrics> = turn_starts
+            .iter()
+            .map(|&d| {
+                let mut o = obstacle(0, true, 5.5, 0.2, 1.1);
+                o.turn_start_distance_m = Some(d);
+                metrics(vec![o], 1)
+            })
+            .collect();
+        let all: Vec<RunFacts<'_>> = scenarios
+            .iter()
+            .zip(&runs)
+            .map(|(s, mt)| facts(s, mt, vec![passed(PassSide::Right, -5.5, 0.1)]))
+            .collect();
+        let claims = exp2_claims(&all).unwrap();
+        let ids: Vec<&str> = claims.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(ids, ["2.1", "2.2", "2.3", "2.4", "2.5"]);
+        for c in &claims[..4] {
+            assert!(c.reproduced, "{}: {:?}", c.id, c.reason);
+        }
+        let c = &claims[4];
+        assert!(!c.reproduced);
+        assert_eq!(c.met(&turn_start_step(5.0, 10.0)), Some(true));
+        assert_eq!(c.met(&turn_start_step(10.0, 15.0)), Some(false));
+        assert_eq!(c.met(&turn_start_step(15.0, 20.0)), Some(true));
+        let reason = c.reason.as_deref().unwrap_or("");
+        assert!(
+            reason.starts_with(
+                "the turn starts 24.00 m out at 15 m/s, not farther than 24.00 m at 10 m/s. "
+            ),
+            "{reason}"
+        );
+    }
+
+    #[test]
+    fn a_missing_obstacle_is_an_error_naming_the_run() {
+        let s = scenario(EXP1_FILE);
+        let (mt, mut passages) = exp1_as_the_paper_says();
+        passages.truncate(2);
+        let err = exp1_claims(&facts(&s, &mt, passages)).unwrap_err();
+        assert!(err.to_string().contains("hand-made/escape"), "{err}");
+    }
+}
