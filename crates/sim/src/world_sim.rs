@@ -20,9 +20,10 @@ use crate::log::{Collision, CollisionWith};
 /// The physics step, s (500 Hz: the quadrotor's attitude loop runs every second step).
 pub const PHYSICS_DT_S: f64 = 0.002;
 
-/// The climb ends when the drone first comes within this distance of its
-/// minimum altitude, m (interfaces.md).
-pub const CLIMB_DONE_MARGIN_M: f64 = 0.5;
+/// The climb ends when the drone first comes within this of its minimum
+/// altitude, m: the on-board supervisor's own margin, so that the run's
+/// metrics and the planner agree.
+pub const CLIMB_DONE_MARGIN_M: f64 = escapefield_onboard::planner::CLIMB_DONE_WITHIN_M;
 
 /// A seed for one random stream of a run, derived from the scenario's seed
 /// (splitmix64), so that the streams are independent of each other.
