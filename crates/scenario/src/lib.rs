@@ -18,6 +18,7 @@
 //! assert_eq!(s.gme.start, glam::DVec2::new(5.0, 0.0));
 //! ```
 
+pub mod bounds;
 mod error;
 mod geometry;
 mod parse;
@@ -36,14 +37,37 @@ pub use write::to_toml_string;
 /// Errors name the file as `path` displays.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+    let bytes = std::fs::read(path).map_err(|e| ScenarioError {
         file: file.clone(),
         line: 1,
         column: 1,
         key: String::new(),
         message: format!("cannot read the scenario file: {e}"),
     })?;
+    let text = decode_utf8(bytes, &file)?;
     parse_str(&text, &file)
+}
+
+/// The text of a file's `bytes`, or an error at the line and column of the
+/// first byte that is not UTF-8 (and the key written on that line).
+fn decode_utf8(bytes: Vec<u8>, file: &str) -> Result<String, ScenarioError> {
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let lossy = String::from_utf8_lossy(bytes);
+        // the valid prefix is the same in the lossy text, so its offsets hold
+        let src = reader::Source { text: &lossy, file };
+        let mut err = src.error(
+            &(at..at),
+            "",
+            format!(
+                "the file is not UTF-8 text: byte 0x{:02x} at byte offset {at}",
+                bytes.get(at).copied().unwrap_or(0)
+            ),
+        );
+        err.key = key_at_line(&lossy, err.line);
+        err
+    })
 }
 
 /// Parses and validates scenario TOML `text`; `file` is the name used in errors.

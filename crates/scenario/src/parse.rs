@@ -7,6 +7,7 @@ use glam::{DVec2, DVec3};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+use crate::bounds::*;
 use crate::error::ScenarioError;
 use crate::geometry::distance_to_shape_m;
 use crate::reader::{points_of, to_table, Bound, Source, Table};
@@ -91,8 +92,10 @@ const BOX_KEYS: &[&str] = &["size_m", "yaw_deg"];
 const SPHERE_KEYS: &[&str] = &["radius_m"];
 const SHAPE_KEYS: &[&str] = &["radius_m", "length_m", "axis", "size_m", "yaw_deg"];
 
-/// Highest GME speed a speed profile may ask for, m/s.
-const MAX_GME_SPEED_MPS: f64 = 40.0;
+/// Every coordinate of a position, m.
+const COORD: Bound = Bound::Closed(-MAX_COORD_M, MAX_COORD_M);
+/// Every size of an obstacle, m.
+const SIZE: Bound = Bound::PositiveMax(MAX_OBSTACLE_SIZE_M);
 
 /// Reads and validates the whole document.
 pub(crate) fn scenario(
@@ -124,7 +127,7 @@ pub(crate) fn scenario(
         ));
     }
     let description = root.opt_str("description")?.unwrap_or("").to_string();
-    let duration_s = root.num("duration_s", 60.0, Bound::Positive)?;
+    let duration_s = root.num("duration_s", 60.0, Bound::PositiveMax(MAX_DURATION_S))?;
     let seed = root.u64("seed", 1)?;
 
     let world = match root.sub("world", WORLD_KEYS)? {
@@ -144,10 +147,7 @@ pub(crate) fn scenario(
         None => defaults.2,
     };
     let wind = match root.sub("wind", WIND_KEYS)? {
-        Some(t) => WindCfg {
-            mean_mps: t.vec3("mean_mps", DVec3::ZERO)?,
-            gust_std_mps: t.num("gust_std_mps", 0.0, Bound::NonNegative)?,
-        },
+        Some(t) => wind(&t)?,
         None => WindCfg::default(),
     };
     let gme = match root.sub("gme", GME_KEYS)? {
@@ -157,7 +157,7 @@ pub(crate) fn scenario(
     let obstacles = obstacles(&root, &drone)?;
     let planner = planners(&root)?;
 
-    Ok(Scenario {
+    let s = Scenario {
         name: name.to_string(),
         description,
         duration_s,
@@ -170,7 +170,115 @@ pub(crate) fn scenario(
         gme,
         obstacles,
         planner,
-    })
+    };
+    budget(&root, &s)?;
+    Ok(s)
+}
+
+/// Whether the file gives the dotted key `table.key` (a key of the root when
+/// `table` is empty).
+fn given(root: &Table<'_, '_>, table: &str, key: &str) -> bool {
+    if table.is_empty() {
+        return root.has(key);
+    }
+    matches!(root.entry(table), Some((_, v)) if matches!(v.get_ref(), DeValue::Table(t) if t.contains_key(key)))
+}
+
+/// An error at the first of the dotted keys `candidates` (table, key) that the
+/// file gives, else at the top of the file naming the first candidate.
+fn error_at(root: &Table<'_, '_>, candidates: &[(&str, &str)], message: String) -> ScenarioError {
+    for &(table, key) in candidates {
+        if !given(root, table, key) {
+            continue;
+        }
+        if table.is_empty() {
+            return root.error(key, message);
+        }
+        if let Some((_, v)) = root.entry(table) {
+            if let DeValue::Table(t) = v.get_ref() {
+                if let Some((k, _)) = t.get_key_value(key) {
+                    return root
+                        .src
+                        .error(&k.span(), &format!("{table}.{key}"), message);
+                }
+            }
+        }
+    }
+    let (table, key) = candidates.first().copied().unwrap_or(("", ""));
+    let dotted = crate::reader::join(table, key);
+    root.src.error(&(0..0), &dotted, message)
+}
+
+/// Refuses a scenario whose run would exceed one of the budget limits of
+/// [`crate::bounds`], at the key that drives it.
+fn budget(root: &Table<'_, '_>, s: &Scenario) -> Result<(), ScenarioError> {
+    let e = estimate(s);
+    if e.log_rows > MAX_LOG_ROWS {
+        // the rate drives it when it is above its default, else the duration
+        let keys: &[(&str, &str)] = if s.drone.control_rate_hz > DroneCfg::default().control_rate_hz
+        {
+            &[("drone", "control_rate_hz"), ("", "duration_s")]
+        } else {
+            &[("", "duration_s"), ("drone", "control_rate_hz")]
+        };
+        return Err(error_at(
+            root,
+            keys,
+            format!(
+                "the run would log {} rows (duration_s x control_rate_hz), about {} MB; the limit is {MAX_LOG_ROWS} rows (about {} MB)",
+                e.log_rows,
+                e.log_rows.saturating_mul(BYTES_PER_LOG_ROW) / 1_000_000,
+                MAX_LOG_ROWS * BYTES_PER_LOG_ROW / 1_000_000
+            ),
+        ));
+    }
+    if e.beams_per_scan > MAX_BEAMS_PER_SCAN {
+        let d = SensorCfg::default();
+        let az = s.sensor.azimuth_step_deg / d.azimuth_step_deg;
+        let el = s.sensor.elevation_step_deg / d.elevation_step_deg;
+        let keys: &[(&str, &str)] = if el < az {
+            &[
+                ("sensor", "elevation_step_deg"),
+                ("sensor", "azimuth_step_deg"),
+            ]
+        } else {
+            &[
+                ("sensor", "azimuth_step_deg"),
+                ("sensor", "elevation_step_deg"),
+            ]
+        };
+        return Err(error_at(
+            root,
+            keys,
+            format!(
+                "the lidar would cast {} beams per scan; the limit is {MAX_BEAMS_PER_SCAN} (the densest lidars have 128 x 2048)",
+                e.beams_per_scan
+            ),
+        ));
+    }
+    if e.beams_total > MAX_BEAMS_PER_RUN {
+        return Err(error_at(
+            root,
+            &[("sensor", "rate_hz"), ("", "duration_s")],
+            format!(
+                "the run would cast {} lidar beams ({} scans of {}); the limit is {MAX_BEAMS_PER_RUN} beams (about ten minutes of ray casting)",
+                e.beams_total, e.scans, e.beams_per_scan
+            ),
+        ));
+    }
+    if e.obstacle_checks > MAX_OBSTACLE_CHECKS {
+        return Err(error_at(
+            root,
+            &[("", "duration_s"), ("", "obstacle")],
+            format!(
+                "the run would make {} obstacle checks ({} physics steps x {} obstacles); the limit is {MAX_OBSTACLE_CHECKS} (about ten minutes)",
+                e.obstacle_checks,
+                e.physics_steps,
+                s.obstacles.len()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn world(t: &Table<'_, '_>) -> Result<WorldCfg, ScenarioError> {
@@ -190,14 +298,42 @@ fn world(t: &Table<'_, '_>) -> Result<WorldCfg, ScenarioError> {
             format!("longitude must be in [-180, 180] deg, got {}", v[1]),
         ));
     }
+    let (lo, hi) = ORIGIN_ALT_RANGE_M;
+    if !(lo..=hi).contains(&v[2]) {
+        return Err(t.error(
+            "origin_lat_lon_alt",
+            format!("altitude must be in [{lo}, {hi}] m, got {}", v[2]),
+        ));
+    }
     Ok(WorldCfg {
         origin_lat_lon_alt: v,
     })
 }
 
+fn wind(t: &Table<'_, '_>) -> Result<WindCfg, ScenarioError> {
+    let mean_mps = t.vec3(
+        "mean_mps",
+        DVec3::ZERO,
+        Bound::Closed(-MAX_WIND_MPS, MAX_WIND_MPS),
+    )?;
+    if mean_mps.length() > MAX_WIND_MPS {
+        return Err(t.error(
+            "mean_mps",
+            format!(
+                "the wind speed must be at most {MAX_WIND_MPS} m/s, got {} m/s",
+                mean_mps.length()
+            ),
+        ));
+    }
+    Ok(WindCfg {
+        mean_mps,
+        gust_std_mps: t.num("gust_std_mps", 0.0, Bound::NonNegativeMax(MAX_GUST_STD_MPS))?,
+    })
+}
+
 fn drone(t: &Table<'_, '_>) -> Result<DroneCfg, ScenarioError> {
     let d = DroneCfg::default();
-    let start = t.vec3("start", d.start)?;
+    let start = t.vec3("start", d.start, Bound::Closed(-MAX_COORD_M, MAX_COORD_M))?;
     if start.z < 0.0 {
         return Err(t.error(
             "start",
@@ -214,17 +350,57 @@ fn drone(t: &Table<'_, '_>) -> Result<DroneCfg, ScenarioError> {
             ],
             d.dynamics,
         )?,
-        radius_m: t.num("radius_m", d.radius_m, Bound::Positive)?,
-        min_altitude_m: t.num("min_altitude_m", d.min_altitude_m, Bound::NonNegative)?,
-        max_altitude_m: t.num("max_altitude_m", d.max_altitude_m, Bound::Positive)?,
-        clearance_m: t.num("clearance_m", d.clearance_m, Bound::Positive)?,
-        sideways_speed_mps: t.num("sideways_speed_mps", d.sideways_speed_mps, Bound::Positive)?,
-        max_speed_mps: t.num("max_speed_mps", d.max_speed_mps, Bound::Positive)?,
-        climb_speed_mps: t.num("climb_speed_mps", d.climb_speed_mps, Bound::Positive)?,
-        descent_speed_mps: t.num("descent_speed_mps", d.descent_speed_mps, Bound::Positive)?,
-        max_accel_mps2: t.num("max_accel_mps2", d.max_accel_mps2, Bound::Positive)?,
+        radius_m: t.num(
+            "radius_m",
+            d.radius_m,
+            Bound::PositiveMax(MAX_DRONE_RADIUS_M),
+        )?,
+        min_altitude_m: t.num(
+            "min_altitude_m",
+            d.min_altitude_m,
+            Bound::NonNegativeMax(MAX_ALTITUDE_M),
+        )?,
+        max_altitude_m: t.num(
+            "max_altitude_m",
+            d.max_altitude_m,
+            Bound::PositiveMax(MAX_ALTITUDE_M),
+        )?,
+        clearance_m: t.num(
+            "clearance_m",
+            d.clearance_m,
+            Bound::PositiveMax(MAX_CLEARANCE_M),
+        )?,
+        sideways_speed_mps: t.num(
+            "sideways_speed_mps",
+            d.sideways_speed_mps,
+            Bound::PositiveMax(MAX_DRONE_SPEED_MPS),
+        )?,
+        max_speed_mps: t.num(
+            "max_speed_mps",
+            d.max_speed_mps,
+            Bound::PositiveMax(MAX_DRONE_SPEED_MPS),
+        )?,
+        climb_speed_mps: t.num(
+            "climb_speed_mps",
+            d.climb_speed_mps,
+            Bound::PositiveMax(MAX_VERTICAL_SPEED_MPS),
+        )?,
+        descent_speed_mps: t.num(
+            "descent_speed_mps",
+            d.descent_speed_mps,
+            Bound::PositiveMax(MAX_VERTICAL_SPEED_MPS),
+        )?,
+        max_accel_mps2: t.num(
+            "max_accel_mps2",
+            d.max_accel_mps2,
+            Bound::PositiveMax(MAX_DRONE_ACCEL_MPS2),
+        )?,
         max_tilt_deg: t.num("max_tilt_deg", d.max_tilt_deg, Bound::Open(0.0, 90.0))?,
-        control_rate_hz: t.num("control_rate_hz", d.control_rate_hz, Bound::Positive)?,
+        control_rate_hz: t.num(
+            "control_rate_hz",
+            d.control_rate_hz,
+            Bound::Closed(CONTROL_RATE_HZ.0, CONTROL_RATE_HZ.1),
+        )?,
     };
     if cfg.min_altitude_m > cfg.max_altitude_m {
         let key = if t.has("min_altitude_m") {
@@ -246,11 +422,27 @@ fn drone(t: &Table<'_, '_>) -> Result<DroneCfg, ScenarioError> {
 fn follow(t: &Table<'_, '_>) -> Result<FollowCfg, ScenarioError> {
     let d = FollowCfg::default();
     Ok(FollowCfg {
-        offset_m: t.vec3("offset_m", d.offset_m)?,
-        report_period_s: t.num("report_period_s", d.report_period_s, Bound::Positive)?,
-        report_latency_s: t.num("report_latency_s", d.report_latency_s, Bound::NonNegative)?,
+        offset_m: t.vec3(
+            "offset_m",
+            d.offset_m,
+            Bound::Closed(-MAX_FOLLOW_OFFSET_M, MAX_FOLLOW_OFFSET_M),
+        )?,
+        report_period_s: t.num(
+            "report_period_s",
+            d.report_period_s,
+            Bound::Closed(REPORT_PERIOD_S.0, REPORT_PERIOD_S.1),
+        )?,
+        report_latency_s: t.num(
+            "report_latency_s",
+            d.report_latency_s,
+            Bound::NonNegativeMax(MAX_REPORT_LATENCY_S),
+        )?,
         report_loss: t.num("report_loss", d.report_loss, Bound::Probability)?,
-        report_noise_m: t.num("report_noise_m", d.report_noise_m, Bound::NonNegative)?,
+        report_noise_m: t.num(
+            "report_noise_m",
+            d.report_noise_m,
+            Bound::NonNegativeMax(MAX_REPORT_NOISE_M),
+        )?,
         climb_first: t.boolean("climb_first", d.climb_first)?,
         yaw: t.choice(
             "yaw",
@@ -284,8 +476,12 @@ fn sensor(t: &Table<'_, '_>) -> Result<SensorCfg, ScenarioError> {
             ],
             d.kind,
         )?,
-        range_m: t.num("range_m", d.range_m, Bound::Positive)?,
-        rate_hz: t.num("rate_hz", d.rate_hz, Bound::Positive)?,
+        range_m: t.num("range_m", d.range_m, Bound::PositiveMax(MAX_SENSOR_RANGE_M))?,
+        rate_hz: t.num(
+            "rate_hz",
+            d.rate_hz,
+            Bound::Closed(SENSOR_RATE_HZ.0, SENSOR_RATE_HZ.1),
+        )?,
         azimuth_fov_deg: t.num(
             "azimuth_fov_deg",
             d.azimuth_fov_deg,
@@ -294,15 +490,19 @@ fn sensor(t: &Table<'_, '_>) -> Result<SensorCfg, ScenarioError> {
         azimuth_step_deg: t.num(
             "azimuth_step_deg",
             d.azimuth_step_deg,
-            Bound::OpenClosed(0.0, 360.0),
+            Bound::Closed(MIN_BEAM_STEP_DEG, 360.0),
         )?,
         elevation_deg,
         elevation_step_deg: t.num(
             "elevation_step_deg",
             d.elevation_step_deg,
-            Bound::OpenClosed(0.0, 180.0),
+            Bound::Closed(MIN_BEAM_STEP_DEG, 180.0),
         )?,
-        noise_std_m: t.num("noise_std_m", d.noise_std_m, Bound::NonNegative)?,
+        noise_std_m: t.num(
+            "noise_std_m",
+            d.noise_std_m,
+            Bound::NonNegativeMax(MAX_RANGE_NOISE_M),
+        )?,
         dropout: t.num("dropout", d.dropout, Bound::Probability)?,
     })
 }
@@ -310,10 +510,17 @@ fn sensor(t: &Table<'_, '_>) -> Result<SensorCfg, ScenarioError> {
 fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
     let d = GmeCfg::default();
     let (span, arr) = t.opt_array("path")?.ok_or_else(|| t.missing("path"))?;
-    let path: Vec<DVec2> = points_of::<2>(t.src, &span, &t.key("path"), arr, 2)?
-        .into_iter()
-        .map(DVec2::from_array)
-        .collect();
+    let path: Vec<DVec2> = points_of::<2>(
+        t.src,
+        &span,
+        &t.key("path"),
+        arr,
+        (2, MAX_PATH_POINTS),
+        Bound::Closed(-MAX_COORD_M, MAX_COORD_M),
+    )?
+    .into_iter()
+    .map(DVec2::from_array)
+    .collect();
     if path
         .windows(2)
         .all(|w| w[0].distance(w[1]) <= SAME_POINT_TOL_M)
@@ -336,7 +543,7 @@ fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
     let speed = match t.opt_array("speed_profile")? {
         Some((span, arr)) => {
             let key = t.key("speed_profile");
-            let points = points_of::<2>(t.src, &span, &key, arr, 1)?;
+            let points = points_of::<2>(t.src, &span, &key, arr, (1, MAX_PATH_POINTS), Bound::Any)?;
             for (i, p) in points.iter().enumerate() {
                 let item_span = arr[i].span();
                 let item_key = format!("{key}[{i}]");
@@ -345,6 +552,16 @@ fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
                         &item_span,
                         &item_key,
                         format!("time must not be negative, got {}", p[0]),
+                    ));
+                }
+                if p[0] > MAX_DURATION_S {
+                    return Err(t.src.error(
+                        &item_span,
+                        &item_key,
+                        format!(
+                            "time must be at most {MAX_DURATION_S} s (the longest run), got {}",
+                            p[0]
+                        ),
                     ));
                 }
                 if i > 0 && p[0] <= points[i - 1][0] {
@@ -358,7 +575,8 @@ fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
                         ),
                     ));
                 }
-                if let Some(msg) = Bound::OpenClosed(0.0, MAX_GME_SPEED_MPS).violation(p[1]) {
+                if let Some(msg) = Bound::OpenClosed(0.0, MAX_GME_SPEED_MPS).violation(p[1], " m/s")
+                {
                     return Err(t.src.error(&item_span, &item_key, format!("speed {msg}")));
                 }
             }
@@ -370,8 +588,16 @@ fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {
         start,
         path,
         speed,
-        max_accel_mps2: t.num("max_accel_mps2", d.max_accel_mps2, Bound::Positive)?,
-        turn_radius_m: t.num("turn_radius_m", d.turn_radius_m, Bound::NonNegative)?,
+        max_accel_mps2: t.num(
+            "max_accel_mps2",
+            d.max_accel_mps2,
+            Bound::PositiveMax(MAX_GME_ACCEL_MPS2),
+        )?,
+        turn_radius_m: t.num(
+            "turn_radius_m",
+            d.turn_radius_m,
+            Bound::NonNegativeMax(MAX_TURN_RADIUS_M),
+        )?,
     })
 }
 
@@ -382,7 +608,7 @@ fn gme_start(t: &Table<'_, '_>) -> Result<Option<DVec2>, ScenarioError> {
     };
     let key = t.key("start");
     if arr.len() == 3 {
-        let p = crate::reader::numbers_of::<3>(t.src, &span, &key, arr, Bound::Any)?;
+        let p = crate::reader::numbers_of::<3>(t.src, &span, &key, arr, COORD)?;
         if p[2] != 0.0 {
             return Err(t.error(
                 "start",
@@ -397,7 +623,7 @@ fn gme_start(t: &Table<'_, '_>) -> Result<Option<DVec2>, ScenarioError> {
             format!("expected [x, y] or [x, y, 0], got {} items", arr.len()),
         ));
     }
-    crate::reader::numbers_of::<2>(t.src, &span, &key, arr, Bound::Any)
+    crate::reader::numbers_of::<2>(t.src, &span, &key, arr, COORD)
         .map(|p| Some(DVec2::from_array(p)))
 }
 
@@ -405,6 +631,16 @@ fn obstacles(root: &Table<'_, '_>, drone: &DroneCfg) -> Result<Vec<ObstacleCfg>,
     let Some((span, arr)) = root.opt_array("obstacle")? else {
         return Ok(Vec::new());
     };
+    if arr.len() > MAX_OBSTACLES {
+        return Err(root.src.error(
+            &span,
+            "obstacle",
+            format!(
+                "{} obstacles; at most {MAX_OBSTACLES} are allowed (the bounds of every key: docs/scenario-bounds.md)",
+                arr.len()
+            ),
+        ));
+    }
     let mut out = Vec::with_capacity(arr.len());
     for (i, item) in arr.iter().enumerate() {
         let path = format!("obstacle[{i}]");
@@ -453,10 +689,14 @@ fn obstacle(t: &Table<'_, '_>) -> Result<ObstacleCfg, ScenarioError> {
             ),
         ));
     }
-    let center = t.req_vec3("center")?;
+    let center = t.req_vec3("center", COORD)?;
     let shape = match kind {
         "cylinder" => {
-            let axis = t.vec3("axis", DVec3::Z)?;
+            let axis = t.vec3(
+                "axis",
+                DVec3::Z,
+                Bound::Closed(-MAX_AXIS_COMPONENT, MAX_AXIS_COMPONENT),
+            )?;
             let len = axis.length();
             if len < 1e-9 {
                 return Err(t.error("axis", "must be a non-zero vector"));
@@ -469,27 +709,30 @@ fn obstacle(t: &Table<'_, '_>) -> Result<ObstacleCfg, ScenarioError> {
             };
             ShapeCfg::Cylinder {
                 center,
-                radius_m: t.req_num("radius_m", Bound::Positive)?,
-                length_m: t.req_num("length_m", Bound::Positive)?,
+                radius_m: t.req_num("radius_m", SIZE)?,
+                length_m: t.req_num("length_m", SIZE)?,
                 axis,
             }
         }
         "box" => {
             let size = t
-                .opt_numbers::<3>("size_m", Bound::Positive)?
+                .opt_numbers::<3>("size_m", SIZE)?
                 .ok_or_else(|| t.missing("size_m"))?;
             ShapeCfg::Box {
                 center,
                 size_m: DVec3::from_array(size),
-                yaw_deg: t.num("yaw_deg", 0.0, Bound::Any)?,
+                yaw_deg: t.num("yaw_deg", 0.0, Bound::Closed(-MAX_YAW_DEG, MAX_YAW_DEG))?,
             }
         }
         _ => ShapeCfg::Sphere {
             center,
-            radius_m: t.req_num("radius_m", Bound::Positive)?,
+            radius_m: t.req_num("radius_m", SIZE)?,
         },
     };
-    let velocity = t.opt_vec3("velocity_mps")?;
+    let velocity = t.opt_vec3(
+        "velocity_mps",
+        Bound::Closed(-MAX_OBSTACLE_SPEED_MPS, MAX_OBSTACLE_SPEED_MPS),
+    )?;
     let motion = match t.opt_array("path")? {
         Some((span, arr)) => {
             if velocity.is_some() {
@@ -498,10 +741,17 @@ fn obstacle(t: &Table<'_, '_>) -> Result<ObstacleCfg, ScenarioError> {
                     "give either `velocity_mps` or `path`, not both",
                 ));
             }
-            let points: Vec<DVec3> = points_of::<3>(t.src, &span, &t.key("path"), arr, 2)?
-                .into_iter()
-                .map(DVec3::from_array)
-                .collect();
+            let points: Vec<DVec3> = points_of::<3>(
+                t.src,
+                &span,
+                &t.key("path"),
+                arr,
+                (2, MAX_PATH_POINTS),
+                COORD,
+            )?
+            .into_iter()
+            .map(DVec3::from_array)
+            .collect();
             if points[0].distance(center) > SAME_POINT_TOL_M {
                 return Err(t.error(
                     "path",
@@ -513,7 +763,11 @@ fn obstacle(t: &Table<'_, '_>) -> Result<ObstacleCfg, ScenarioError> {
             }
             MotionCfg::Path {
                 points,
-                speed_mps: t.num("speed_mps", DEFAULT_OBSTACLE_SPEED_MPS, Bound::Positive)?,
+                speed_mps: t.num(
+                    "speed_mps",
+                    DEFAULT_OBSTACLE_SPEED_MPS,
+                    Bound::PositiveMax(MAX_OBSTACLE_SPEED_MPS),
+                )?,
             }
         }
         None => {

@@ -45,10 +45,6 @@ impl Source<'_> {
 pub(crate) enum Bound {
     /// Any finite number.
     Any,
-    /// > 0.
-    Positive,
-    /// >= 0.
-    NonNegative,
     /// A probability, in [0, 1].
     Probability,
     /// In [lo, hi].
@@ -57,31 +53,78 @@ pub(crate) enum Bound {
     OpenClosed(f64, f64),
     /// In (lo, hi).
     Open(f64, f64),
+    /// In (0, hi].
+    PositiveMax(f64),
+    /// In [0, hi].
+    NonNegativeMax(f64),
+}
+
+/// Where the bounds of every key are written down, for messages.
+const BOUNDS_DOC: &str = "docs/scenario-bounds.md";
+
+/// The unit of a dotted key, from its suffix (`drone.radius_m` -> " m"), with a leading space.
+pub(crate) fn unit_of(key: &str) -> &'static str {
+    let name = key.rsplit('.').next().unwrap_or(key);
+    let name = name.split('[').next().unwrap_or(name);
+    const UNITS: &[(&str, &str)] = &[
+        ("_mps2", " m/s²"),
+        ("_mps", " m/s"),
+        ("_hz", " Hz"),
+        ("_deg", " deg"),
+        ("_m", " m"),
+        ("_s", " s"),
+    ];
+    UNITS
+        .iter()
+        .find(|(suffix, _)| name.ends_with(suffix))
+        .map_or("", |(_, unit)| unit)
 }
 
 impl Bound {
-    /// `None` when `x` is acceptable, else what it must be.
-    pub fn violation(self, x: f64) -> Option<String> {
+    /// `None` when `x` is acceptable, else what it must be; `unit` (e.g. " m")
+    /// follows the limits in the message.
+    pub fn violation(self, x: f64, unit: &str) -> Option<String> {
         let ok = match self {
             Bound::Any => true,
-            Bound::Positive => x > 0.0,
-            Bound::NonNegative => x >= 0.0,
             Bound::Probability => (0.0..=1.0).contains(&x),
             Bound::Closed(lo, hi) => x >= lo && x <= hi,
             Bound::OpenClosed(lo, hi) => x > lo && x <= hi,
             Bound::Open(lo, hi) => x > lo && x < hi,
+            Bound::PositiveMax(hi) => x > 0.0 && x <= hi,
+            Bound::NonNegativeMax(hi) => (0.0..=hi).contains(&x),
         };
         if ok {
             return None;
         }
-        Some(match self {
-            Bound::Any => String::new(),
-            Bound::Positive => format!("must be positive, got {x}"),
-            Bound::NonNegative => format!("must be zero or positive, got {x}"),
-            Bound::Probability => format!("must be a probability in [0, 1], got {x}"),
-            Bound::Closed(lo, hi) => format!("must be in [{lo}, {hi}], got {x}"),
-            Bound::OpenClosed(lo, hi) => format!("must be in ({lo}, {hi}], got {x}"),
-            Bound::Open(lo, hi) => format!("must be in ({lo}, {hi}), got {x}"),
+        let (lo_ok, hi_txt) = match self {
+            Bound::Any => return None,
+            Bound::Probability => return Some(format!("must be a probability in [0, 1], got {x}")),
+            Bound::PositiveMax(hi) => (x > 0.0, hi),
+            Bound::NonNegativeMax(hi) => (x >= 0.0, hi),
+            Bound::Closed(lo, hi) | Bound::OpenClosed(lo, hi) | Bound::Open(lo, hi) => {
+                // below a positive lower limit and not positive at all: say so plainly
+                if lo > 0.0 && x <= 0.0 {
+                    return Some(format!("must be positive, got {x}"));
+                }
+                let (l, r) = match self {
+                    Bound::Closed(..) => ('[', ']'),
+                    Bound::OpenClosed(..) => ('(', ']'),
+                    _ => ('(', ')'),
+                };
+                return Some(format!(
+                    "must be in {l}{lo}, {hi}{r}, got {x}{unit} (the bounds of every key: {BOUNDS_DOC})"
+                ));
+            }
+        };
+        Some(if !lo_ok {
+            match self {
+                Bound::PositiveMax(_) => format!("must be positive, got {x}"),
+                _ => format!("must be zero or positive, got {x}"),
+            }
+        } else {
+            format!(
+                "must be at most {hi_txt}{unit}, got {x} (the bounds of every key: {BOUNDS_DOC})"
+            )
         })
     }
 }
@@ -381,21 +424,19 @@ impl<'a, 'i> Table<'a, 'i> {
         numbers_of::<N>(self.src, &ks, &self.key(key), a, bound).map(Some)
     }
 
-    /// An optional 3-vector of finite numbers.
-    pub fn opt_vec3(&self, key: &str) -> Result<Option<DVec3>, ScenarioError> {
-        Ok(self
-            .opt_numbers::<3>(key, Bound::Any)?
-            .map(DVec3::from_array))
+    /// An optional 3-vector, each coordinate within `bound`.
+    pub fn opt_vec3(&self, key: &str, bound: Bound) -> Result<Option<DVec3>, ScenarioError> {
+        Ok(self.opt_numbers::<3>(key, bound)?.map(DVec3::from_array))
     }
 
-    /// A 3-vector, `default` when absent.
-    pub fn vec3(&self, key: &str, default: DVec3) -> Result<DVec3, ScenarioError> {
-        Ok(self.opt_vec3(key)?.unwrap_or(default))
+    /// A 3-vector, each coordinate within `bound`, `default` when absent.
+    pub fn vec3(&self, key: &str, default: DVec3, bound: Bound) -> Result<DVec3, ScenarioError> {
+        Ok(self.opt_vec3(key, bound)?.unwrap_or(default))
     }
 
-    /// A required 3-vector.
-    pub fn req_vec3(&self, key: &str) -> Result<DVec3, ScenarioError> {
-        self.opt_vec3(key)?.ok_or_else(|| self.missing(key))
+    /// A required 3-vector, each coordinate within `bound`.
+    pub fn req_vec3(&self, key: &str, bound: Bound) -> Result<DVec3, ScenarioError> {
+        self.opt_vec3(key, bound)?.ok_or_else(|| self.missing(key))
     }
 }
 
@@ -417,7 +458,7 @@ pub(crate) fn num_value(
     if !x.is_finite() {
         return Err(src.error(span, key, format!("must be a finite number, got {x}")));
     }
-    match bound.violation(x) {
+    match bound.violation(x, unit_of(key)) {
         Some(msg) => Err(src.error(span, key, msg)),
         None => Ok(x),
     }
@@ -451,13 +492,15 @@ pub(crate) fn numbers_of<const N: usize>(
     Ok(out)
 }
 
-/// Points of `N` coordinates from an array of arrays (a path), at least `min` of them.
+/// Points of `N` coordinates from an array of arrays (a path), at least
+/// `min` and at most `max` of them, each coordinate within `bound`.
 pub(crate) fn points_of<const N: usize>(
     src: &Source<'_>,
     span: &Range<usize>,
     key: &str,
     a: &DeArray<'_>,
-    min: usize,
+    (min, max): (usize, usize),
+    bound: Bound,
 ) -> Result<Vec<[f64; N]>, ScenarioError> {
     if a.len() < min {
         return Err(src.error(
@@ -466,12 +509,22 @@ pub(crate) fn points_of<const N: usize>(
             format!("needs at least {min} points, got {}", a.len()),
         ));
     }
+    if a.len() > max {
+        return Err(src.error(
+            span,
+            key,
+            format!(
+                "has {} points; at most {max} are allowed (the bounds of every key: {BOUNDS_DOC})",
+                a.len()
+            ),
+        ));
+    }
     a.iter()
         .enumerate()
         .map(|(i, item)| {
             let k = format!("{key}[{i}]");
             match item.get_ref() {
-                DeValue::Array(p) => numbers_of::<N>(src, &item.span(), &k, p, Bound::Any),
+                DeValue::Array(p) => numbers_of::<N>(src, &item.span(), &k, p, bound),
                 other => Err(src.error(
                     &item.span(),
                     &k,

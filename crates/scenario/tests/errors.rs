@@ -229,7 +229,7 @@ fn non_positive_sizes_speeds_rates_and_steps_are_refused() {
         &with("[sensor]\nazimuth_step_deg = 0.0\n"),
         5,
         "sensor.azimuth_step_deg",
-        "must be in (0, 360]",
+        "must be positive, got 0",
     );
     refused_at(
         &with("[sensor]\nrange_m = -40.0\n"),
