@@ -62,6 +62,43 @@ pub struct Collision {
     pub with: CollisionWith,
 }
 
+/// A quantity of the simulation that went non-finite (NaN or infinite).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DivergedQuantity {
+    /// The wind velocity the vehicle was stepped with.
+    Wind,
+    /// The drone's position.
+    Position,
+    /// The drone's velocity.
+    Velocity,
+    /// The drone's attitude or angular velocity.
+    Attitude,
+}
+
+impl DivergedQuantity {
+    /// Its name in files and messages: `"wind"`, `"position"`, `"velocity"` or `"attitude"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DivergedQuantity::Wind => "wind",
+            DivergedQuantity::Position => "position",
+            DivergedQuantity::Velocity => "velocity",
+            DivergedQuantity::Attitude => "attitude",
+        }
+    }
+}
+
+/// The first physics step whose state was not finite: the simulation failed
+/// (it is not an outcome of the flight), and the run stops there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Divergence {
+    /// Simulated time at the end of the step that went non-finite, s.
+    pub t_s: f64,
+    /// What went non-finite first (in the order wind, position, velocity, attitude).
+    pub quantity: DivergedQuantity,
+    /// The last finite drone position, m (at the start of that step).
+    pub last_pos_m: DVec3,
+}
+
 /// The log of one run.
 #[derive(Debug, Clone)]
 pub struct RunLog {
@@ -73,6 +110,8 @@ pub struct RunLog {
     pub rows: Vec<LogRow>,
     /// The first collision, if any.
     pub collision: Option<Collision>,
+    /// The first non-finite state, if any (the run stopped there).
+    pub divergence: Option<Divergence>,
     /// Simulated time at the end of the run, s.
     pub end_s: f64,
 }

@@ -178,9 +178,9 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
             vel_mps: setpoint.vel_mps,
             yaw_rad: setpoint.yaw_rad,
         };
-        if sim.step(&command).is_some() {
-            // Log the state at the collision, with the setpoint in force.
-            if let Some(out) = last_out.as_ref() {
+        if sim.step(&command).is_some() || sim.divergence().is_some() {
+            // Log the state at the collision, with the setpoint in force (not a non-finite one).
+            if let Some(out) = last_out.as_ref().filter(|_| sim.divergence().is_none()) {
                 rows.push(row_of(&mut sim, out, 0.0));
             }
             break;
@@ -192,6 +192,7 @@ pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
         planner: kind.name().to_string(),
         rows,
         collision: sim.collision(),
+        divergence: sim.divergence(),
         end_s: sim.t_s(),
     })
 }

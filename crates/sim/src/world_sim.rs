@@ -14,8 +14,9 @@ use escapefield_world::gme::{Gme, ReportChannel, ReportSample};
 use escapefield_world::route::RouteSample;
 use escapefield_world::wind::Wind;
 use escapefield_world::World;
+use glam::DVec3;
 
-use crate::log::{Collision, CollisionWith};
+use crate::log::{Collision, CollisionWith, DivergedQuantity, Divergence};
 
 /// The physics step, s (500 Hz: the quadrotor's attitude loop runs every second step).
 pub const PHYSICS_DT_S: f64 = 0.002;
@@ -62,6 +63,21 @@ fn make_vehicle(s: &Scenario) -> Box<dyn VehicleModel> {
     }
 }
 
+/// The first non-finite quantity of a physics step's wind and vehicle state.
+fn non_finite(wind_mps: DVec3, state: &RigidBodyState) -> Option<DivergedQuantity> {
+    if !wind_mps.is_finite() {
+        Some(DivergedQuantity::Wind)
+    } else if !state.pos_m.is_finite() {
+        Some(DivergedQuantity::Position)
+    } else if !state.vel_mps.is_finite() {
+        Some(DivergedQuantity::Velocity)
+    } else if !state.world_from_body.is_finite() || !state.omega_body_radps.is_finite() {
+        Some(DivergedQuantity::Attitude)
+    } else {
+        None
+    }
+}
+
 /// The simulated world of one scenario, stepped at [`PHYSICS_DT_S`].
 pub struct Simulation {
     scenario: Scenario,
@@ -77,6 +93,7 @@ pub struct Simulation {
     climbed: bool,
     min_clearance_m: f64,
     collision: Option<Collision>,
+    divergence: Option<Divergence>,
 }
 
 impl Simulation {
@@ -110,6 +127,7 @@ impl Simulation {
             climbed: false,
             min_clearance_m,
             collision: None,
+            divergence: None,
         }
     }
 
@@ -195,10 +213,24 @@ impl Simulation {
         self.collision
     }
 
+    /// The first non-finite state, if the simulation diverged (then it does
+    /// not step any more).
+    pub fn divergence(&self) -> Option<Divergence> {
+        self.divergence
+    }
+
+    /// Whether the run is over: a collision or a divergence happened.
+    pub fn stopped(&self) -> bool {
+        self.collision.is_some() || self.divergence.is_some()
+    }
+
     /// One physics step under `command`. Returns the collision if this step
-    /// made the first one; after a collision it does nothing.
+    /// made the first one; after a collision it does nothing. A step whose
+    /// wind or vehicle state is NaN or infinite records a [`Divergence`]
+    /// (see [`Simulation::divergence`]), returns `None`, and the simulation
+    /// does nothing from then on.
     pub fn step(&mut self, command: &VelocityCommand) -> Option<Collision> {
-        if self.collision.is_some() {
+        if self.stopped() {
             return None;
         }
         let t_s = self.t_s();
@@ -208,6 +240,14 @@ impl Simulation {
         self.vehicle.step(PHYSICS_DT_S, command, wind_mps);
         self.step += 1;
         let t1 = self.t_s();
+        if let Some(quantity) = non_finite(wind_mps, &self.vehicle.state()) {
+            self.divergence = Some(Divergence {
+                t_s: t1,
+                quantity,
+                last_pos_m: p0,
+            });
+            return None;
+        }
         if self.moving {
             self.world.set_time(t1);
         }

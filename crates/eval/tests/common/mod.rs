@@ -73,6 +73,7 @@ pub fn log_of(
         planner: "test".to_string(),
         rows,
         collision: None,
+        divergence: None,
         end_s,
     }
 }

@@ -244,6 +244,7 @@ impl<'a> Face<'a> {
                 planner: "mavlink".to_string(),
                 rows: self.rows,
                 collision: self.sim.collision(),
+                divergence: self.sim.divergence(),
                 end_s: self.sim.t_s(),
             },
             autopilot: self.ap.counters,
@@ -532,6 +533,14 @@ impl<'a> Face<'a> {
                 self.out.flush(&mut self.link);
                 self.event(e);
             }
+            return false;
+        }
+        if let Some(d) = self.sim.divergence() {
+            self.event(format!(
+                "the simulation diverged at t = {:.3} s: non-finite {}",
+                d.t_s,
+                d.quantity.name()
+            ));
             return false;
         }
         self.boot_step += 1;
