@@ -46,9 +46,29 @@ enum Command {
     Planners,
 }
 
+/// Exit status of `run` when the simulation diverged (its state went NaN or
+/// infinite): a failure of the simulation, distinct from bad input (1).
+const EXIT_DIVERGED: u8 = 3;
+
+/// A run whose simulation diverged: its outputs are written, the status says so.
+#[derive(Debug)]
+struct Diverged;
+
+impl std::fmt::Display for Diverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("the simulation diverged (a NaN or infinite state); the run stopped there")
+    }
+}
+
+impl std::error::Error for Diverged {}
+
 fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Diverged>() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(EXIT_DIVERGED)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -109,5 +129,8 @@ fn run_scenario(path: &Path, planner: &str, out: Option<&Path>) -> Result<()> {
         .with_context(|| format!("writing the outputs to {}", dir.display()))?;
     println!("{}", escapefield_eval::summary_text(&log, &metrics));
     println!("written to {}", dir.display());
+    if metrics.diverged {
+        return Err(Diverged.into());
+    }
     Ok(())
 }

@@ -23,6 +23,9 @@ pub enum Outcome {
     /// No collision, but more than 50 m from the follow point at some time
     /// from 20 s after the climb on.
     GmeLost,
+    /// The simulation's state went NaN or infinite: a failure of the
+    /// simulation, counted apart from the flight's outcomes.
+    Diverged,
 }
 
 impl Outcome {
@@ -32,6 +35,7 @@ impl Outcome {
             Outcome::Success => "success",
             Outcome::Collision => "collision",
             Outcome::GmeLost => "gme-lost",
+            Outcome::Diverged => "diverged",
         }
     }
 }
@@ -134,7 +138,9 @@ pub struct SceneFacts<'a> {
 /// Evaluates one run's log.
 pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord {
     let m = compute_metrics(log);
-    let outcome = if m.collided {
+    let outcome = if m.diverged {
+        Outcome::Diverged
+    } else if m.collided {
         Outcome::Collision
     } else if m.gme_lost {
         Outcome::GmeLost

@@ -3,8 +3,12 @@
 //!
 //! Counting: `runs` is every run of the row; runs in scenes set apart (no
 //! planner could keep within 50 m of the follow point) are `excluded_runs`;
-//! the others are `counted_runs = successes + collisions + gme_lost_runs`,
-//! and the three rates are shares of `counted_runs` (they add up to 1).
+//! runs whose simulation diverged (a NaN or infinite state: a failure of the
+//! simulation, not an outcome of the flight) are `diverged_runs`, whatever
+//! their scene; the others are
+//! `counted_runs = successes + collisions + gme_lost_runs`, and the three
+//! rates are shares of `counted_runs` (they add up to 1), so
+//! `runs = counted_runs + excluded_runs + diverged_runs`.
 //! Clearance is taken over the counted runs; path excess, jerk and
 //! oscillations over the successful ones (a run cut short by a collision has
 //! no comparable path).
@@ -30,7 +34,7 @@ pub struct SummaryRow {
     pub runs: usize,
     /// Runs in scenes set apart.
     pub excluded_runs: usize,
-    /// Runs counted in the rates (`runs - excluded_runs`).
+    /// Runs counted in the rates (`runs - excluded_runs - diverged_runs`).
     pub counted_runs: usize,
     /// Counted runs that succeeded.
     pub successes: usize,
@@ -38,6 +42,8 @@ pub struct SummaryRow {
     pub collisions: usize,
     /// Counted runs without collision that lost the GME.
     pub gme_lost_runs: usize,
+    /// Runs whose simulation diverged (counted apart, in no rate).
+    pub diverged_runs: usize,
     /// `successes / counted_runs` (`null` without counted runs).
     pub success_rate: Option<f64>,
     /// `collisions / counted_runs`.
@@ -74,7 +80,14 @@ fn share(n: usize, of: usize) -> Option<f64> {
 
 /// The row of a group of runs (all of one planner, family and speed).
 pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) -> SummaryRow {
-    let counted: Vec<&&RunRecord> = runs.iter().filter(|r| !r.excluded).collect();
+    let diverged_runs = runs
+        .iter()
+        .filter(|r| r.outcome == Outcome::Diverged)
+        .count();
+    let counted: Vec<&&RunRecord> = runs
+        .iter()
+        .filter(|r| !r.excluded && r.outcome != Outcome::Diverged)
+        .collect();
     let count = |o: Outcome| counted.iter().filter(|r| r.outcome == o).count();
     let (successes, collisions, lost) = (
         count(Outcome::Success),
@@ -97,7 +110,7 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
     for r in runs {
         steps.merge(&r.steps);
     }
-    let excluded_runs = runs.len() - counted.len();
+    let excluded_runs = runs.len() - counted.len() - diverged_runs;
     SummaryRow {
         planner: planner.to_string(),
         family: family.to_string(),
@@ -108,6 +121,7 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
         successes,
         collisions,
         gme_lost_runs: lost,
+        diverged_runs,
         success_rate: share(successes, counted.len()),
         collision_rate: share(collisions, counted.len()),
         gme_lost_rate: share(lost, counted.len()),
@@ -287,6 +301,14 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
         );
     }
     let _ = writeln!(s);
+    let diverged: usize = rows.iter().map(|r| r.diverged_runs).sum();
+    if diverged > 0 {
+        let _ = writeln!(
+            s,
+            "**{diverged} runs diverged** (the simulation's state went NaN or infinite: a failure of the \
+             simulation, counted in no rate; listed with outcome `diverged` under Failed runs).\n"
+        );
+    }
     let _ = writeln!(s, "## Scenes set apart\n");
     if info.excluded_scenes.is_empty() {
         let _ = writeln!(s, "None.\n");

@@ -189,3 +189,24 @@ fn run_bench_writes_the_summary_and_replayable_failures() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn diverged_runs_are_a_failure_of_their_own_kind_counted_in_no_rate() {
+    let mut runs: Vec<RunRecord> = (0..3)
+        .map(|_| record(Outcome::Success, false, 2.0, Some(1.0)))
+        .collect();
+    runs.push(record(Outcome::Collision, false, 0.0, None));
+    runs.push(record(Outcome::Diverged, false, 1.0, None));
+    runs.push(record(Outcome::Diverged, true, 1.0, None));
+    let refs: Vec<&RunRecord> = runs.iter().collect();
+    let row = row_of("escape", "walls", 10.0, &refs);
+    assert_eq!(row.diverged_runs, 2);
+    assert_eq!(row.excluded_runs, 0);
+    assert_eq!((row.counted_runs, row.successes, row.collisions), (4, 3, 1));
+    assert_eq!(
+        row.counted_runs + row.excluded_runs + row.diverged_runs,
+        row.runs
+    );
+    assert!((row.collision_rate.unwrap() - 0.25).abs() < 1e-12);
+    assert_eq!(Outcome::Diverged.as_str(), "diverged");
+}

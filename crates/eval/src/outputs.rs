@@ -61,6 +61,12 @@ pub(crate) fn fmt2(x: f64) -> String {
 
 /// One line saying how the run ended.
 pub fn outcome_text(m: &Metrics) -> String {
+    if let Some(t) = m.diverged_s {
+        return format!(
+            "simulation diverged: non-finite {} at {t:.3} s",
+            m.diverged_quantity.as_deref().unwrap_or("state")
+        );
+    }
     match (m.first_collision_s, m.gme_lost) {
         (Some(t), _) => format!(
             "collision with {} at {t:.2} s",

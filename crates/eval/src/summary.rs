@@ -15,6 +15,10 @@ pub fn summary_text(log: &RunLog, m: &Metrics) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "scenario {} · planner {}", m.scenario, m.planner);
     let outcome = match (m.collided, m.gme_lost) {
+        _ if m.diverged => format!(
+            "FAILED: {}; the run stopped there (a fault of the simulation, not an outcome of the flight)",
+            outcome_text(m)
+        ),
         (false, false) => "COMPLETED: no collision, GME kept".to_string(),
         _ => {
             let mut t = format!("NOT COMPLETED: {}", outcome_text(m));

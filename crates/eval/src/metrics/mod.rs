@@ -25,6 +25,15 @@ pub const GME_LOST_DISTANCE_M: f64 = 50.0;
 /// ... at some time from this long after the climb on, s.
 pub const GME_LOST_AFTER_CLIMB_S: f64 = 20.0;
 
+/// `outcome` of a run that finished without collision and kept the GME.
+pub const OUTCOME_COMPLETED: &str = "completed";
+/// `outcome` of a run that ended in a collision.
+pub const OUTCOME_COLLISION: &str = "collision";
+/// `outcome` of a run without collision that lost the GME.
+pub const OUTCOME_GME_LOST: &str = "gme-lost";
+/// `outcome` of a run whose simulated state went NaN or infinite.
+pub const OUTCOME_DIVERGED: &str = "diverged";
+
 /// Everything `metrics.json` holds. Lengths in m, times in s, speeds in m/s.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
@@ -32,7 +41,11 @@ pub struct Metrics {
     pub scenario: String,
     /// The planner's name.
     pub planner: String,
-    /// No collision and the GME not lost.
+    /// How the run ended: `"completed"`, `"collision"`, `"gme-lost"` (no
+    /// collision, the GME lost) or `"diverged"` (the simulation's state went
+    /// NaN or infinite: a failure of the simulation, not of the flight).
+    pub outcome: String,
+    /// No collision, the GME not lost and the simulation not diverged.
     pub completed: bool,
     /// The run ended in a collision (with an obstacle or the ground after the climb).
     pub collided: bool,
@@ -46,6 +59,13 @@ pub struct Metrics {
     pub gme_lost: bool,
     /// First time the GME counted as lost, s; `null` if it never was.
     pub gme_lost_s: Option<f64>,
+    /// The simulation's state went NaN or infinite (the run stopped there).
+    pub diverged: bool,
+    /// When it did, s; `null` if it did not.
+    pub diverged_s: Option<f64>,
+    /// What went non-finite first (`"wind"`, `"position"`, `"velocity"`,
+    /// `"attitude"`); `null` if nothing did.
+    pub diverged_quantity: Option<String>,
     /// Smallest clearance of the collision sphere to any obstacle over the run, m
     /// (negative inside); `null` in a scene without obstacles.
     pub min_clearance_m: Option<f64>,
@@ -216,16 +236,30 @@ pub(crate) fn compute_with(log: &RunLog, an: &Analysis) -> Metrics {
 
     let collided = log.collision.is_some();
     let gme_lost = gme_lost_s.is_some();
+    let diverged = log.divergence.is_some();
+    let outcome = if diverged {
+        OUTCOME_DIVERGED
+    } else if collided {
+        OUTCOME_COLLISION
+    } else if gme_lost {
+        OUTCOME_GME_LOST
+    } else {
+        OUTCOME_COMPLETED
+    };
     Metrics {
         scenario: log.scenario.name.clone(),
         planner: log.planner.clone(),
-        completed: !collided && !gme_lost,
+        outcome: outcome.to_string(),
+        completed: !collided && !gme_lost && !diverged,
         collided,
         first_collision_s: log.collision.map(|c| c.t_s),
         collision_with: log.collision.map(|c| collision_name(c.with)),
         collision_pos_m: log.collision.map(|c| c.pos_m),
         gme_lost,
         gme_lost_s,
+        diverged,
+        diverged_s: log.divergence.map(|d| d.t_s),
+        diverged_quantity: log.divergence.map(|d| d.quantity.name().to_string()),
         min_clearance_m,
         path_length_m,
         duration_s: log.end_s,
