@@ -77,6 +77,31 @@ pub fn outcome_text(m: &Metrics) -> String {
     }
 }
 
+/// Most obstacles a run's figure draws: a scene with more draws the ones
+/// that block the track and then the nearest to the drone, and says so in
+/// the title (a 10,000-obstacle scene otherwise writes a 3-D SVG of 250 MB).
+pub const MAX_FIGURE_OBSTACLES: usize = 200;
+
+/// Indices of the obstacles a run's figure draws, in file order: all of them
+/// up to [`MAX_FIGURE_OBSTACLES`], else the blocking ones first and then the
+/// nearest to the drone (by their minimum clearance).
+fn drawn_obstacles(m: &Metrics, count: usize) -> Vec<usize> {
+    let n = count.min(m.obstacles.len());
+    if n <= MAX_FIGURE_OBSTACLES {
+        return (0..n).collect();
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        let (oa, ob) = (&m.obstacles[a], &m.obstacles[b]);
+        ob.blocks_track
+            .cmp(&oa.blocks_track)
+            .then(oa.min_clearance_m.total_cmp(&ob.min_clearance_m))
+    });
+    order.truncate(MAX_FIGURE_OBSTACLES);
+    order.sort_unstable();
+    order
+}
+
 /// The path figure of a run: drone path, follow track, GME path, the
 /// obstacles at the drone's closest approach to each (moving ones also with
 /// their centre's path), the start, the collision, and for every obstacle
@@ -115,7 +140,16 @@ pub fn run_figure(log: &RunLog, m: &Metrics) -> PathFigure {
         );
 
     let mut world = World::new(&log.scenario);
-    for (i, om) in m.obstacles.iter().enumerate().take(world.len()) {
+    let drawn = drawn_obstacles(m, world.len());
+    if drawn.len() < world.len() {
+        fig.title = format!(
+            "{} · {} of {} obstacles drawn (the nearest to the drone)",
+            fig.title,
+            drawn.len(),
+            world.len()
+        );
+    }
+    for (i, om) in drawn.iter().map(|&i| (i, &m.obstacles[i])) {
         world.set_time(om.closest_approach_s);
         fig = fig.obstacle(world.geometry(i), Some(format!("#{i}")));
         if world.obstacle(i).moving && !rows.is_empty() {

@@ -166,7 +166,7 @@ fn panels(fig: &PathFigure, view: View) -> Vec<Panel> {
             if view == View::Side {
                 content.v0 = content.v0.min(0.0);
             }
-            let content = content.padded(0.04, 2.0, 10.0);
+            let content = sane_window(&content).padded(0.04, 2.0, 10.0);
             let plot_h = plot_height(&content, plot_w, 240.0, 720.0);
             let window = fit_aspect(content, plot_w, plot_h, view == View::Side);
             let inset = fig.inset.map(|r| {
@@ -222,7 +222,7 @@ fn panels(fig: &PathFigure, view: View) -> Vec<Panel> {
                 } else {
                     scene.bounds
                 };
-                let content = content.padded(0.03, 0.0, 1e-6);
+                let content = sane_window(&content).padded(0.03, 0.0, 1e-6);
                 let ph = plot_height(&content, plot_w, 380.0, 760.0);
                 let strip = if legend {
                     legend_strip(&scene, plot_w, ph)
@@ -253,6 +253,39 @@ fn panels(fig: &PathFigure, view: View) -> Vec<Panel> {
         }
     }
     out
+}
+
+/// Largest absolute plot coordinate drawn, m (or the perspective's projected
+/// units): beyond it plotters' axis key points never finish, and no scenario
+/// within its bounds (positions within 100 km) comes near it.
+pub const MAX_PLOT_COORD: f64 = 1e7;
+
+/// The plot window `w`, each edge clamped into [-[`MAX_PLOT_COORD`],
+/// [`MAX_PLOT_COORD`]] (NaN edges replaced), never empty, so that drawing it
+/// always ends.
+pub(crate) fn sane_window(w: &Rect2) -> Rect2 {
+    let clamp = |x: f64, fallback: f64| {
+        if x.is_nan() {
+            fallback
+        } else {
+            x.clamp(-MAX_PLOT_COORD, MAX_PLOT_COORD)
+        }
+    };
+    let (mut u0, mut u1) = (clamp(w.u0, 0.0), clamp(w.u1, 10.0));
+    let (mut v0, mut v1) = (clamp(w.v0, 0.0), clamp(w.v1, 10.0));
+    if u1 <= u0 {
+        (u0, u1) = (
+            u0.min(MAX_PLOT_COORD - 10.0),
+            u0.min(MAX_PLOT_COORD - 10.0) + 10.0,
+        );
+    }
+    if v1 <= v0 {
+        (v0, v1) = (
+            v0.min(MAX_PLOT_COORD - 10.0),
+            v0.min(MAX_PLOT_COORD - 10.0) + 10.0,
+        );
+    }
+    Rect2 { u0, u1, v0, v1 }
 }
 
 /// Total size of the figure, px.
@@ -311,6 +344,7 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         builder.margin_left(MARGIN_3D).margin_bottom(MARGIN_3D);
     }
+    let w = &sane_window(w);
     let mut chart = builder.build_cartesian_2d(w.u0..w.u1, w.v0..w.v1)?;
     if let Some((xd, yd)) = p.axes {
         chart

@@ -22,6 +22,7 @@ use escapefield_onboard::geometry::Geometry;
 use glam::DVec3;
 
 pub use camera::{Camera, View};
+pub use draw::MAX_PLOT_COORD;
 pub use mesh::Mesh;
 
 use crate::error::EvalError;
