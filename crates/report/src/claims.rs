@@ -1275,7 +1275,11 @@ mod tests {
         Metrics {
             scenario: "hand-made".to_string(),
             planner: "escape".to_string(),
+            outcome: "completed".to_string(),
             completed: true,
+            diverged: false,
+            diverged_s: None,
+            diverged_quantity: None,
             collided: false,
             first_collision_s: None,
             collision_with: None,
