@@ -37,13 +37,17 @@ fn every_feature_round_trips() {
                 [[obstacle]]\nshape = \"box\"\ncenter = [137.5, 3.0, 7.5]\nsize_m = [25.0, 15.0, 15.0]\nyaw_deg = 33.3\n\
                 [[obstacle]]\nshape = \"sphere\"\ncenter = [100.0, 0.0, 10.0]\nradius_m = 0.5\n\
                 path = [[100.0, 0.0, 10.0], [100.0, 50.0, 10.0], [0.0, 50.0, 20.0]]\nspeed_mps = 4.5\n\
-                [planner.escape]\nk6 = 3.0\nnames = [\"a\", \"b\"]\n[planner.escape.sub]\nx = 1\n[planner.dapf]\n";
+                [planner.escape]\nc9_per_m = 0.3\nk7_mps = 4\n[planner.escape.repulsion]\nk5 = 2.5\n[planner.dapf]\n";
     let s = parse_str(text, "all.toml").unwrap();
     assert_eq!(s.seed, u64::MAX);
     assert_eq!(s.description, "two\nlines");
     let back = round_trip(&s);
     assert_eq!(back, s);
-    assert_eq!(back.planner["escape"]["sub"]["x"], toml::Value::Integer(1));
+    assert_eq!(
+        back.planner["escape"]["repulsion"]["k5"],
+        toml::Value::Float(2.5)
+    );
+    assert_eq!(back.planner["escape"]["k7_mps"], toml::Value::Integer(4));
     assert!(back.planner["dapf"].is_empty());
 }
 

@@ -137,6 +137,7 @@ impl Fly<'_> {
         if matches!(self.phase, Phase::Stopped(_)) {
             return;
         }
+        self.pilot.stop();
         if let Some(t0) = self.engaged_since_s.take() {
             self.engaged_s += self.t() - t0;
         }

@@ -27,7 +27,7 @@ mod messages;
 use std::time::{Duration, Instant};
 
 use escapefield_onboard::gme::GmeReport;
-use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
+use escapefield_onboard::pilot::{FailsafeConfig, Pilot, PilotStatus};
 use escapefield_onboard::types::{Setpoint, VehicleLimits, VehicleState};
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
@@ -98,6 +98,9 @@ pub struct FlyOutcome {
     pub summary: FlySummary,
     /// One row per setpoint sent.
     pub rows: Vec<FlyRow>,
+    /// The pilot's status at the end ([`PilotStatus::Stopped`] once the
+    /// bridge stopped).
+    pub pilot_status: PilotStatus,
 }
 
 /// The autopilot as its HEARTBEATs show it.
@@ -507,9 +510,11 @@ pub fn fly(cfg: &FlyConfig, args: &FlyOptions) -> Result<FlyOutcome, FlyError> {
     }
     let stop = f.run();
     let summary = f.summary(&stop);
+    let pilot_status = f.pilot.step_without_state(f.t()).status;
     Ok(FlyOutcome {
         stop,
         summary,
         rows: std::mem::take(&mut f.rows),
+        pilot_status,
     })
 }

@@ -321,6 +321,37 @@ impl Mock {
             self.pos_m.z = 0.0;
             self.vel_mps.z = self.vel_mps.z.max(0.0);
         }
+        self.finish_step(wall0, dt_ms, speed);
+    }
+
+    /// One step of `dt_ms` along a recorded flight: the vehicle is at
+    /// `pos_m` with `vel_mps` (ENU) at the end of it, whatever was commanded.
+    pub fn step_scripted(&mut self, dt_ms: u32, speed: f64, pos_m: DVec3, vel_mps: DVec3) {
+        let wall0 = Instant::now();
+        self.poll();
+        self.pos_m = pos_m;
+        self.vel_mps = vel_mps;
+        self.finish_step(wall0, dt_ms, speed);
+    }
+
+    /// An OBSTACLE_DISTANCE (body FRD, 72 sectors of 5 deg from the nose,
+    /// clockwise; 10 cm to 40 m) with these distances, cm.
+    pub fn send_ring_cm(&mut self, distances: [u16; 72]) {
+        self.send(&MavMessage::OBSTACLE_DISTANCE(OBSTACLE_DISTANCE_DATA {
+            time_usec: u64::from(self.t_ms) * 1000,
+            distances,
+            min_distance: 10,
+            max_distance: 4000,
+            sensor_type: MavDistanceSensor::MAV_DISTANCE_SENSOR_LASER,
+            increment: 5,
+            increment_f: 5.0,
+            angle_offset: 0.0,
+            frame: MavFrame::MAV_FRAME_BODY_FRD,
+        }));
+    }
+
+    fn finish_step(&mut self, wall0: Instant, dt_ms: u32, speed: f64) {
+        let dt = f64::from(dt_ms) * 1e-3;
         self.t_ms += dt_ms;
         if self
             .last_heartbeat_ms
