@@ -3,8 +3,10 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
 use escapefield_mavlink::fly::config::FlyConfig;
-use escapefield_mavlink::fly::log;
 use escapefield_mavlink::FlyOptions;
 
 /// The command line of `escapefield fly`.
@@ -36,28 +38,30 @@ pub struct FlyArgs {
     pub quiet: bool,
 }
 
-/// Flies, writes the log with `--out`, prints the summary. A stop by the
-/// autopilot or the pilot (mode left, disarm, link lost) is a normal end;
-/// failing to engage is an error.
+/// Flies, writes the log with `--out` as it goes, prints the summary. A
+/// stop by the autopilot or the pilot (mode left, disarm, link lost) or by
+/// SIGINT/SIGTERM (the vehicle handed back to the autopilot's hold mode) is a
+/// normal end; failing to engage is an error.
 pub fn run(args: &FlyArgs) -> Result<()> {
     let cfg = match &args.config {
         Some(p) => FlyConfig::load(p)?,
         None => FlyConfig::defaults()?,
     };
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&stop))?;
+    }
     let options = FlyOptions {
         connect: args.connect.clone(),
         arm_and_takeoff: args.arm_and_takeoff,
         planner: args.planner.clone(),
         wait_s: args.wait_s,
         quiet: args.quiet,
+        out: args.out.clone(),
+        stop: Some(stop),
     };
     let outcome = escapefield_mavlink::fly(&cfg, &options)?;
     let s = &outcome.summary;
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)?;
-        log::write_csv(&outcome.rows, &dir.join("fly.csv"))?;
-        log::write_summary(s, &dir.join("fly-summary.json"))?;
-    }
     println!("fly: {}", s.stop_reason);
     println!(
         "fly: {} setpoints at {:.1} Hz (autopilot clock), {:.1} s engaged; ignored: {} malformed frames, {} unknown messages, {} foreign, {} unused",

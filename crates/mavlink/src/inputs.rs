@@ -254,9 +254,9 @@ pub fn decode_distance_sensor(m: &DISTANCE_SENSOR_DATA) -> Result<VerticalRange,
     })
 }
 
-/// A decoded reading put in the world with the vehicle's `pose`: the
-/// pilot's input.
-pub fn vertical_reading(r: &VerticalRange, pose: &Pose) -> VerticalReading {
+/// A decoded reading put in the world with the vehicle's `pose`, the ground
+/// under the drone at `ground_z_m` (home's local z): the pilot's input.
+pub fn vertical_reading(r: &VerticalRange, pose: &Pose, ground_z_m: f64) -> VerticalReading {
     let dir_body = match r.facing {
         Facing::Up => DVec3::Z,
         Facing::Down => -DVec3::Z,
@@ -267,6 +267,7 @@ pub fn vertical_reading(r: &VerticalRange, pose: &Pose) -> VerticalReading {
         range_m: r.range_m,
         origin_m: pose.pos_m,
         dir_world: pose.world_from_body * dir_body,
+        ground_z_m,
     }
 }
 

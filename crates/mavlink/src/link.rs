@@ -129,6 +129,7 @@ enum Transport {
         socket: UdpSocket,
         peer: Option<SocketAddr>,
         learn_peer: bool,
+        last_from: Option<SocketAddr>,
     },
     TcpOut(TcpStream),
     TcpIn {
@@ -180,6 +181,7 @@ impl Link {
                     socket,
                     peer: None,
                     learn_peer: true,
+                    last_from: None,
                 }
             }
             Endpoint::UdpOut(addr) => {
@@ -195,6 +197,7 @@ impl Link {
                     socket,
                     peer: Some(*addr),
                     learn_peer: false,
+                    last_from: None,
                 }
             }
             Endpoint::TcpOut(addr) => {
@@ -256,6 +259,30 @@ impl Link {
         self.dropped_sends
     }
 
+    /// The sender of the datagram [`Link::recv`] returned last (`None` on a
+    /// stream link or before any datagram).
+    pub fn last_sender(&self) -> Option<SocketAddr> {
+        match &self.transport {
+            Transport::Udp { last_from, .. } => *last_from,
+            _ => None,
+        }
+    }
+
+    /// On a `udpin` link, sends from now on only to `addr` (the autopilot,
+    /// once its HEARTBEAT came from there), whoever else sends to the port;
+    /// nothing on other links.
+    pub fn lock_peer(&mut self, addr: SocketAddr) {
+        if let Transport::Udp {
+            peer, learn_peer, ..
+        } = &mut self.transport
+        {
+            if *learn_peer {
+                *peer = Some(addr);
+                *learn_peer = false;
+            }
+        }
+    }
+
     /// Whether there is someone to send to.
     pub fn has_peer(&self) -> bool {
         match &self.transport {
@@ -292,11 +319,13 @@ impl Link {
                 socket,
                 peer,
                 learn_peer,
+                last_from,
             } => match socket.recv_from(&mut self.buf) {
                 Ok((n, from)) => {
                     if *learn_peer {
                         *peer = Some(from);
                     }
+                    *last_from = Some(from);
                     n
                 }
                 Err(_) => 0,

@@ -114,8 +114,8 @@ fn distance_sensors_up_and_down_become_obstacles_above_and_below() {
     let up = decode_distance_sensor(&mk(MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_90, 400))
         .expect("up");
     assert_eq!((up.facing, up.range_m, up.t_s), (Facing::Up, 4.0, 2.5));
-    let o = vertical_reading(&up, &pose(0.0))
-        .obstacle(0.3)
+    let o = vertical_reading(&up, &pose(0.0), 0.0)
+        .obstacle()
         .expect("a ceiling 4 m up");
     let ObstacleShape::Points(p) = &o.shape else {
         panic!("points")
@@ -128,20 +128,35 @@ fn distance_sensors_up_and_down_become_obstacles_above_and_below() {
         1000,
     ))
     .expect("down");
-    assert!(vertical_reading(&down, &pose(0.0)).obstacle(0.3).is_none());
+    assert!(vertical_reading(&down, &pose(0.0), 0.0)
+        .obstacle()
+        .is_none());
     // Down to a roof 3 m below: an obstacle at 7 m.
     let roof = decode_distance_sensor(&mk(
         MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
         300,
     ))
     .expect("roof");
-    let o = vertical_reading(&roof, &pose(0.0))
-        .obstacle(0.3)
+    let o = vertical_reading(&roof, &pose(0.0), 0.0)
+        .obstacle()
         .expect("a roof");
     let ObstacleShape::Points(p) = &o.shape else {
         panic!("points")
     };
     assert!((p[0].pos_m.z - 7.0).abs() < 1e-9);
+    // PX4 SIH's home sits at z = +0.17 m and its downward readings end up
+    // to about 1 m above it: the ground, not an obstacle under the drone.
+    let sih = decode_distance_sensor(&mk(
+        MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_270,
+        893,
+    ))
+    .expect("sih ground");
+    assert!(
+        vertical_reading(&sih, &pose(0.0), 0.17)
+            .obstacle()
+            .is_none(),
+        "an end point 1.07 m up, 0.9 m above home, is the ground"
+    );
     // Beyond max_distance: nothing; forward-facing: not taken.
     let far = decode_distance_sensor(&mk(
         MavSensorOrientation::MAV_SENSOR_ROTATION_PITCH_90,

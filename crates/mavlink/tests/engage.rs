@@ -188,7 +188,12 @@ fn a_refused_mode_is_retried_then_given_up() {
     let h = start_fly(port, "[engage]\nattempts = 3\n", true);
     let mut m = Mock::new(port, Firmware::Px4);
     m.grant_modes = false;
-    let out = join_fly(h, Duration::from_secs(20), || m.step(DT_MS, SPEED));
+    let out = join_fly(h, Duration::from_secs(20), || {
+        if m.t_ms.is_multiple_of(100) {
+            m.send_empty_ring();
+        }
+        m.step(DT_MS, SPEED)
+    });
     assert_eq!(
         out.stop,
         StopReason::Refused {

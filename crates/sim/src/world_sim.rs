@@ -184,6 +184,18 @@ impl Simulation {
         self.lidar.is_some() && self.step.is_multiple_of(self.scan_every)
     }
 
+    /// A scan from the drone's current pose that leaves the lidar's random
+    /// stream where it was (what a sensor shows before the scenario starts,
+    /// e.g. while a MAVLink autopilot waits to be armed); `None` for the
+    /// oracle sensor.
+    pub fn preview_scan(&self) -> Option<LidarScan> {
+        let t_s = self.t_s();
+        let truth = self.vehicle.state();
+        self.lidar
+            .clone()
+            .map(|mut l| l.scan(&self.world, t_s, truth.pos_m, truth.world_from_body))
+    }
+
     /// A lidar scan from the drone's current pose, `None` for the oracle sensor.
     pub fn scan(&mut self) -> Option<LidarScan> {
         let t_s = self.t_s();

@@ -5,6 +5,7 @@
 use std::time::{Duration, Instant};
 
 use escapefield_onboard::follow::follow_point;
+use escapefield_onboard::perception::LidarScan;
 use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
 use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_sim::log::{LogRow, RunLog};
@@ -84,6 +85,8 @@ pub(super) struct Face<'a> {
     total_steps: u64,
     plan_every: u64,
     state_every: u64,
+    /// Physics steps between lidar scans while waiting to be armed.
+    scan_every_before_start: u64,
     control_period_s: f64,
     last_state_s: f64,
     gave_up_at_stamp_s: Option<f64>,
@@ -140,6 +143,7 @@ impl<'a> Face<'a> {
             total_steps,
             plan_every,
             state_every: steps_per(args.state_rate_hz),
+            scan_every_before_start: steps_per(scenario.sensor.rate_hz),
             control_period_s: 1.0 / scenario.drone.control_rate_hz.max(1e-3),
             last_state_s: 0.0,
             gave_up_at_stamp_s: None,
@@ -264,6 +268,13 @@ impl<'a> Face<'a> {
         let yaw = self.sim.yaw_rad();
         if let Some(start) = self.start_step {
             self.emit_world(start, boot_ms, boot_us);
+        } else if self.boot_step.is_multiple_of(self.scan_every_before_start) {
+            // A real autopilot forwards its range sensor from boot, before
+            // it is armed: the lidar from the start pose, its noise stream
+            // left for the scenario.
+            if let Some(scan) = self.sim.preview_scan() {
+                self.emit_scan(&scan, boot_ms, boot_us);
+            }
         }
         let local_step = self
             .start_step
@@ -329,11 +340,18 @@ impl<'a> Face<'a> {
         if !self.sim.scan_due() {
             return;
         }
-        let Some(scan) = self.sim.scan() else { return };
+        if let Some(scan) = self.sim.scan() {
+            self.emit_scan(&scan, boot_ms, boot_us);
+        }
+    }
+
+    /// One lidar scan as the autopilot forwards it: OBSTACLE_DISTANCE_3D
+    /// points (3-D), or OBSTACLE_DISTANCE and the up/down DISTANCE_SENSORs (2-D).
+    fn emit_scan(&mut self, scan: &LidarScan, boot_ms: u32, boot_us: u64) {
         let truth = self.sim.truth();
         let q = truth.world_from_body;
         if self.three_d {
-            let pts = sensors::thin_scan(&scan, q, &self.thinning);
+            let pts = sensors::thin_scan(scan, q, &self.thinning);
             for m in sensors::obstacle_distance_3d(&pts, scan.max_range_m, boot_ms) {
                 self.push(&m);
             }
@@ -348,7 +366,7 @@ impl<'a> Face<'a> {
             for m in vertical {
                 self.push(&m);
             }
-            self.push(&sensors::obstacle_distance(&scan, q, boot_us));
+            self.push(&sensors::obstacle_distance(scan, q, boot_us));
         }
     }
 

@@ -87,7 +87,9 @@ pub enum GmeSource {
     GlobalPositionInt,
 }
 
-/// Which clock a GME report's fix time is taken from.
+/// Which clock a GME report's or a range reading's time is taken from.
+/// Another system's clock cannot be compared with the autopilot's without a
+/// mapping, so the default is the arrival time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GmeTimestamps {
@@ -117,8 +119,11 @@ pub struct MavlinkSection {
     pub gme_system_id: u8,
     /// Which GME messages to use.
     pub gme_source: GmeSource,
-    /// Which clock the GME fixes are on.
+    /// Which clock the GME fixes are on (default `arrival`).
     pub gme_timestamps: GmeTimestamps,
+    /// Which clock the range data (OBSTACLE_DISTANCE `time_usec`,
+    /// DISTANCE_SENSOR `time_boot_ms`) are on (default `arrival`).
+    pub range_timestamps: GmeTimestamps,
     /// Ask the autopilot for LOCAL_POSITION_NED and ATTITUDE at 50 Hz
     /// (MAV_CMD_SET_MESSAGE_INTERVAL) when it is found.
     pub request_rates: bool,
@@ -133,7 +138,8 @@ impl Default for MavlinkSection {
             autopilot_component_id: crate::modes::COMP_ID_AUTOPILOT,
             gme_system_id: 2,
             gme_source: GmeSource::Any,
-            gme_timestamps: GmeTimestamps::Auto,
+            gme_timestamps: GmeTimestamps::Arrival,
+            range_timestamps: GmeTimestamps::Arrival,
             request_rates: true,
         }
     }

@@ -64,6 +64,14 @@ pub enum StopReason {
     },
     /// No autopilot answered within `--wait-s`.
     NoAutopilot,
+    /// Asked to end (SIGINT or SIGTERM): the vehicle handed back to the
+    /// autopilot's hold mode when `fly` had it.
+    Ended {
+        /// What was done with the vehicle.
+        handed_to: String,
+    },
+    /// Not stopped yet (a summary written during the flight).
+    Running,
 }
 
 impl std::fmt::Display for StopReason {
@@ -80,6 +88,10 @@ impl std::fmt::Display for StopReason {
             ),
             StopReason::Refused { what } => write!(f, "the autopilot did not grant {what}: gave up"),
             StopReason::NoAutopilot => write!(f, "no autopilot HEARTBEAT arrived: gave up"),
+            StopReason::Ended { handed_to } => {
+                write!(f, "asked to end (signal): {handed_to}; stopped sending setpoints")
+            }
+            StopReason::Running => write!(f, "still flying"),
         }
     }
 }
@@ -133,6 +145,54 @@ pub enum Action {
 }
 
 impl Fly<'_> {
+    /// Asked to end (a signal): if `fly` has the vehicle (streaming, in the
+    /// follow mode), asks the autopilot for its hold mode (PX4 AUTO.LOITER,
+    /// ArduPilot LOITER) and stops; the autopilot's offboard-loss failsafe
+    /// covers a request that does not arrive.
+    pub(super) fn hand_back(&mut self) {
+        let have_it = matches!(
+            self.phase,
+            Phase::Engaged
+                | Phase::Arming { .. }
+                | Phase::TakingOff { .. }
+                | Phase::RequestMode { .. }
+        );
+        let handed_to = match (have_it, self.ap.map(|a| a.firmware)) {
+            (true, Some(Firmware::Px4)) => {
+                self.command(
+                    MavCmd::MAV_CMD_DO_SET_MODE,
+                    [
+                        1.0,
+                        f32::from(crate::modes::PX4_MAIN_AUTO),
+                        f32::from(crate::modes::PX4_AUTO_LOITER),
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                );
+                "asked PX4 for AUTO.LOITER (Hold)".to_string()
+            }
+            (true, Some(Firmware::ArduPilot)) => {
+                self.command(
+                    MavCmd::MAV_CMD_DO_SET_MODE,
+                    [
+                        1.0,
+                        crate::modes::ARDU_LOITER as f32,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                );
+                "asked ArduPilot for LOITER".to_string()
+            }
+            _ => "fly did not have the vehicle".to_string(),
+        };
+        self.stop(StopReason::Ended { handed_to });
+    }
+
     pub(super) fn stop(&mut self, reason: StopReason) {
         if matches!(self.phase, Phase::Stopped(_)) {
             return;
@@ -164,6 +224,13 @@ impl Fly<'_> {
         }
         if self.origin.is_none() {
             missing.push("the local origin (GPS_GLOBAL_ORIGIN or HOME_POSITION)");
+        }
+        if self.failsafe.require_range_data
+            && !(self.pilot.range_age_s(self.t()) <= self.failsafe.obstacle_stale_s)
+        {
+            missing.push(
+                "range data (OBSTACLE_DISTANCE or OBSTACLE_DISTANCE_3D, fresher than failsafe.obstacle_stale_s; a vehicle without a range sensor: set failsafe.require_range_data = false, and nothing is avoided)",
+            );
         }
         if let Some(ap) = self.ap {
             if !self.arm_and_takeoff {
@@ -266,14 +333,17 @@ impl Fly<'_> {
                         "autopilot in {}",
                         mode_name(ap.firmware, ap.custom_mode)
                     ));
-                    if ap.armed
-                        && (ap.firmware == Firmware::Px4
-                            || self.airborne(self.limits.min_altitude_m - 1.0))
-                    {
+                    let takeoff_needed = ap.firmware == Firmware::ArduPilot
+                        && self.arm_and_takeoff
+                        && !self.airborne(self.cfg.engage.min_height_m);
+                    if ap.armed && !takeoff_needed {
+                        // Without --arm-and-takeoff the vehicle is in the air
+                        // (checked before streaming): the pilot climbs with
+                        // setpoints, no takeoff command is ever sent.
                         self.event("engaged: the planner flies".into());
                         self.set_phase(Phase::Engaged);
                     } else if ap.armed {
-                        // ArduPilot armed on the ground (only with --arm-and-takeoff).
+                        // ArduPilot armed on the ground, with --arm-and-takeoff.
                         self.start_takeoff(now);
                     } else if self.arm_and_takeoff {
                         self.event("arming".into());

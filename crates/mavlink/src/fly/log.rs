@@ -84,40 +84,81 @@ fn vec3(v: Option<DVec3>) -> [String; 3] {
     }
 }
 
+/// The `fly.csv` record of one row.
+fn record(r: &FlyRow) -> Vec<String> {
+    let f = r.plan.map(|p| p.forces).unwrap_or_default();
+    let mut rec: Vec<String> = vec![
+        num(r.t_s),
+        num(r.vehicle.pos_m.x),
+        num(r.vehicle.pos_m.y),
+        num(r.vehicle.pos_m.z),
+        num(r.vehicle.vel_mps.x),
+        num(r.vehicle.vel_mps.y),
+        num(r.vehicle.vel_mps.z),
+        num(r.vehicle.yaw_rad),
+        num(r.setpoint.vel_mps.x),
+        num(r.setpoint.vel_mps.y),
+        num(r.setpoint.vel_mps.z),
+        r.setpoint.yaw_rad.map_or(String::new(), num),
+    ];
+    rec.extend(vec3(f.attract_mps));
+    rec.extend(vec3(f.repulse_mps));
+    rec.extend(vec3(f.escape_mps));
+    rec.push(r.plan.map_or(String::new(), |p| p.escape_case.to_string()));
+    rec.push(r.plan.map_or(String::new(), |p| p.escape_side.to_string()));
+    rec.push(r.status.map_or(String::new(), |s| s.as_str().to_string()));
+    rec.push(r.mode.to_string());
+    rec.push(num(r.gme_m.x));
+    rec.push(num(r.gme_m.y));
+    rec.push(num(r.gme_age_s));
+    rec.push(r.obstacles.to_string());
+    rec
+}
+
 /// Writes `rows` as `fly.csv` at `path`.
 pub fn write_csv(rows: &[FlyRow], path: &Path) -> std::io::Result<()> {
     let mut w = csv::Writer::from_path(path)?;
     w.write_record(FLY_COLUMNS)?;
     for r in rows {
-        let f = r.plan.map(|p| p.forces).unwrap_or_default();
-        let mut rec: Vec<String> = vec![
-            num(r.t_s),
-            num(r.vehicle.pos_m.x),
-            num(r.vehicle.pos_m.y),
-            num(r.vehicle.pos_m.z),
-            num(r.vehicle.vel_mps.x),
-            num(r.vehicle.vel_mps.y),
-            num(r.vehicle.vel_mps.z),
-            num(r.vehicle.yaw_rad),
-            num(r.setpoint.vel_mps.x),
-            num(r.setpoint.vel_mps.y),
-            num(r.setpoint.vel_mps.z),
-            r.setpoint.yaw_rad.map_or(String::new(), num),
-        ];
-        rec.extend(vec3(f.attract_mps));
-        rec.extend(vec3(f.repulse_mps));
-        rec.extend(vec3(f.escape_mps));
-        rec.push(r.plan.map_or(String::new(), |p| p.escape_case.to_string()));
-        rec.push(r.plan.map_or(String::new(), |p| p.escape_side.to_string()));
-        rec.push(r.status.map_or(String::new(), |s| s.as_str().to_string()));
-        rec.push(r.mode.to_string());
-        rec.push(num(r.gme_m.x));
-        rec.push(num(r.gme_m.y));
-        rec.push(num(r.gme_age_s));
-        rec.push(r.obstacles.to_string());
-        w.write_record(&rec)?;
+        w.write_record(record(r))?;
     }
     w.flush()
+}
+
+/// The flight log written as the flight goes (`fly --out DIR`): each
+/// `fly.csv` row flushed as it is written, `fly-summary.json` replaced
+/// whole (written aside, then renamed), so that even a killed `fly` leaves
+/// readable files.
+pub struct FlyLogWriter {
+    csv: csv::Writer<std::fs::File>,
+    summary_path: std::path::PathBuf,
+}
+
+impl FlyLogWriter {
+    /// Creates `dir` and its `fly.csv` with the header.
+    pub fn create(dir: &Path) -> std::io::Result<FlyLogWriter> {
+        std::fs::create_dir_all(dir)?;
+        let mut csv = csv::Writer::from_path(dir.join("fly.csv"))?;
+        csv.write_record(FLY_COLUMNS)?;
+        csv.flush()?;
+        Ok(FlyLogWriter {
+            csv,
+            summary_path: dir.join("fly-summary.json"),
+        })
+    }
+
+    /// Appends one row and flushes it.
+    pub fn row(&mut self, r: &FlyRow) -> std::io::Result<()> {
+        self.csv.write_record(record(r))?;
+        self.csv.flush()
+    }
+
+    /// Replaces `fly-summary.json` with `summary`.
+    pub fn summary(&self, summary: &FlySummary) -> std::io::Result<()> {
+        let tmp = self.summary_path.with_extension("json.part");
+        write_summary(summary, &tmp)?;
+        std::fs::rename(&tmp, &self.summary_path)
+    }
 }
 
 /// What `fly` counted.
@@ -145,6 +186,10 @@ pub struct FlyCounters {
     pub gme_without_origin: u64,
     /// GME reports stamped with their arrival time (their own was not on the autopilot's clock).
     pub gme_arrival_stamped: u64,
+    /// Range data (OBSTACLE_DISTANCE, DISTANCE_SENSOR) stamped with their arrival time.
+    pub range_arrival_stamped: u64,
+    /// Rows that could not be written to `fly.csv`.
+    pub log_write_failures: u64,
     /// Vehicle states (LOCAL_POSITION_NED) used.
     pub states: u64,
     /// Sends the link could not make.
@@ -162,7 +207,8 @@ pub struct FlySummary {
     pub decode: DecodeCounters,
     /// Frames dropped as malformed (bad checksum, truncated, unparsable payload).
     pub malformed: u64,
-    /// Setpoints per second of autopilot time while streaming, Hz.
+    /// Setpoints per second of autopilot time while streaming (the gaps of
+    /// an autopilot's own takeoff, when none are sent, left out), Hz.
     pub setpoint_rate_hz: f64,
     /// Setpoints per second of wall time while streaming, Hz.
     pub setpoint_rate_wall_hz: f64,

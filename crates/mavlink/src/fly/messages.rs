@@ -142,10 +142,7 @@ impl Fly<'_> {
                 }
             }
             MavMessage::OBSTACLE_DISTANCE(od) => {
-                let now = self.t();
-                let t = boot_time_of_usec(od.time_usec)
-                    .filter(|t| (t - now).abs() <= 5.0)
-                    .unwrap_or(now);
+                let t = self.range_time(boot_time_of_usec(od.time_usec));
                 match decode_obstacle_distance(od, t) {
                     Ok(ring) => self.pending_ring = Some(ring),
                     Err(_) => self.counters.sensor_rejected += 1,
@@ -153,12 +150,11 @@ impl Fly<'_> {
             }
             MavMessage::DISTANCE_SENSOR(ds) => match decode_distance_sensor(ds) {
                 Ok(mut r) => {
-                    let now = self.t();
-                    if (r.t_s - now).abs() > 5.0 {
-                        r.t_s = now;
-                    }
+                    r.t_s = self.range_time(Some(r.t_s));
                     if let Some(pose) = self.poses.latest() {
-                        self.pilot.push_vertical(vertical_reading(&r, &pose));
+                        let ground_z_m = self.home_m.map_or(0.0, |h| h.z);
+                        self.pilot
+                            .push_vertical(vertical_reading(&r, &pose, ground_z_m));
                     }
                 }
                 Err(_) => self.counters.sensor_rejected += 1,
@@ -276,6 +272,24 @@ impl Fly<'_> {
             Some(now) if t_s <= now => {}
             _ => self.now_s = Some(t_s),
         }
+    }
+
+    /// The time of a range reading stamped `stamp_s` (its sender's clock),
+    /// as `mavlink.range_timestamps` says: the arrival time by default; the
+    /// stamp when told it is on the autopilot's clock; `auto`: the stamp when
+    /// within 5 s of the autopilot's clock, else the arrival.
+    pub(super) fn range_time(&mut self, stamp_s: Option<f64>) -> f64 {
+        let now = self.t();
+        let t = match (self.cfg.mavlink.range_timestamps, stamp_s) {
+            (GmeTimestamps::Arrival, _) | (_, None) => now,
+            (GmeTimestamps::Message, Some(t)) => t,
+            (GmeTimestamps::Auto, Some(t)) if (t - now).abs() <= 5.0 => t,
+            (GmeTimestamps::Auto, Some(_)) => now,
+        };
+        if t == now && stamp_s != Some(now) {
+            self.counters.range_arrival_stamped += 1;
+        }
+        t
     }
 
     pub(super) fn gme_fix(&mut self, fix: GmeFix) {

@@ -58,7 +58,7 @@ pub const TYPE_MASK_VELOCITY_YAW: u16 = 2503;
 
 /// The settings of `escapefield fly` (the binary's command line fills
 /// them; see its `--help`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default)]
 pub struct FlyOptions {
     /// The autopilot link, e.g. `udpin:0.0.0.0:14540` (PX4 SITL's offboard
     /// port), `tcpout:127.0.0.1:5762` (ArduPilot SITL), `serial:/dev/ttyAMA0:921600`.
@@ -73,6 +73,13 @@ pub struct FlyOptions {
     pub wait_s: f64,
     /// Print only the summary.
     pub quiet: bool,
+    /// Write `fly.csv` (row by row, flushed) and `fly-summary.json` (each
+    /// second and at the end) to this folder.
+    pub out: Option<std::path::PathBuf>,
+    /// Set (by a SIGINT or SIGTERM handler) to end the flight: `fly` hands
+    /// the vehicle back to the autopilot's hold mode, writes the logs and
+    /// returns.
+    pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Why `fly` could not run.
@@ -87,6 +94,15 @@ pub enum FlyError {
     /// A setting is out of range.
     #[error("{0}")]
     Setting(String),
+    /// The log folder cannot be written.
+    #[error("cannot write the flight log in {dir}: {source}")]
+    Log {
+        /// The folder.
+        dir: String,
+        /// The error.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// What a flight did.
@@ -148,9 +164,13 @@ struct Fly<'a> {
     counters: FlyCounters,
     events: Vec<(f64, String)>,
     rows: Vec<FlyRow>,
-    stream_first: Option<(f64, Instant)>,
     stream_last: Option<(f64, Instant)>,
-    stream_count: u64,
+    /// Intervals between consecutive planner setpoints, summed over the
+    /// streaming time only (gaps of a second or more left out): count,
+    /// autopilot s, wall s.
+    stream_intervals: (u64, f64, f64),
+    log: Option<log::FlyLogWriter>,
+    last_summary_write: Option<Instant>,
     phase_setpoints: u64,
     phase_first_sp_s: Option<f64>,
     engaged_since_s: Option<f64>,
@@ -162,6 +182,7 @@ struct Fly<'a> {
     rates_requested: bool,
     waiting_for: String,
     takeoff_z_m: f64,
+    stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Wall-clock time of one wait for bytes.
@@ -225,9 +246,10 @@ impl<'a> Fly<'a> {
             counters: FlyCounters::default(),
             events: Vec::new(),
             rows: Vec::new(),
-            stream_first: None,
             stream_last: None,
-            stream_count: 0,
+            stream_intervals: (0, 0.0, 0.0),
+            log: None,
+            last_summary_write: None,
             phase_setpoints: 0,
             phase_first_sp_s: None,
             engaged_since_s: None,
@@ -239,6 +261,7 @@ impl<'a> Fly<'a> {
             rates_requested: false,
             waiting_for: String::new(),
             takeoff_z_m: 0.0,
+            stop_flag: args.stop.clone(),
         })
     }
 
@@ -321,10 +344,18 @@ impl<'a> Fly<'a> {
         self.phase_first_sp_s
             .get_or_insert(self.now_s.unwrap_or(0.0));
         if !self.state_lost {
-            // The rate counts the planner's ticks, not the wall-clock brakes.
-            self.stream_count += 1;
+            // The rate counts the planner's ticks, not the wall-clock brakes,
+            // over the time setpoints are streamed: an autopilot's own
+            // takeoff, when none are sent by design, is left out.
             let now = (self.t(), Instant::now());
-            self.stream_first.get_or_insert(now);
+            if let Some((t0, w0)) = self.stream_last {
+                let dt = now.0 - t0;
+                if dt > 0.0 && dt < 1.0 {
+                    let (n, ts, ws) = self.stream_intervals;
+                    self.stream_intervals =
+                        (n + 1, ts + dt, ws + now.1.duration_since(w0).as_secs_f64());
+                }
+            }
             self.stream_last = Some(now);
         }
         self.last_sp = *sp;
@@ -336,15 +367,31 @@ impl<'a> Fly<'a> {
             if let Phase::Stopped(r) = &self.phase {
                 return r.clone();
             }
+            if let Some(flag) = &self.stop_flag {
+                if flag.load(std::sync::atomic::Ordering::SeqCst) {
+                    self.hand_back();
+                    continue;
+                }
+            }
             let datagram = self.link.is_datagram();
             let bytes = self.link.recv(RECV_SLICE).to_vec();
             if !bytes.is_empty() {
+                let had_autopilot = self.ap.is_some();
                 for f in self.decoder.decode(&bytes, datagram) {
                     self.handle(f);
+                }
+                if !had_autopilot && self.ap.is_some() {
+                    if let Some(addr) = self.link.last_sender() {
+                        self.link.lock_peer(addr);
+                        self.event(format!(
+                            "sending to the autopilot at {addr} only (udpin locked)"
+                        ));
+                    }
                 }
             }
             self.housekeeping();
             self.engage_step();
+            self.write_summary(None, false);
         }
     }
 
@@ -441,7 +488,7 @@ impl<'a> Fly<'a> {
         if let Some(sp) = sp {
             self.send_setpoint(&sp);
             let estimate = out.map_or_else(|| self.pilot.gme_estimate(t_s), |o| o.gme);
-            self.rows.push(FlyRow {
+            self.push_row(FlyRow {
                 t_s,
                 vehicle: state,
                 setpoint: sp,
@@ -459,19 +506,46 @@ impl<'a> Fly<'a> {
         }
     }
 
-    fn summary(&self, stop: &StopReason) -> FlySummary {
-        let (rate, rate_wall) = match (self.stream_first, self.stream_last) {
-            (Some((t0, w0)), Some((t1, w1))) if self.stream_count > 1 => {
-                let n = (self.stream_count - 1) as f64;
-                let dt = t1 - t0;
-                let dw = w1.duration_since(w0).as_secs_f64();
-                (
-                    if dt > 0.0 { n / dt } else { 0.0 },
-                    if dw > 0.0 { n / dw } else { 0.0 },
-                )
+    /// Keeps a row and writes it to `fly.csv` at once (with `--out`).
+    fn push_row(&mut self, row: FlyRow) {
+        if let Some(w) = self.log.as_mut() {
+            if w.row(&row).is_err() {
+                self.counters.log_write_failures += 1;
             }
-            _ => (0.0, 0.0),
-        };
+        }
+        self.rows.push(row);
+    }
+
+    /// Replaces `fly-summary.json` (with `--out`), at most once a second
+    /// unless `now_or_never`.
+    fn write_summary(&mut self, stop: Option<&StopReason>, now_or_never: bool) {
+        if self.log.is_none() {
+            return;
+        }
+        if !now_or_never
+            && self
+                .last_summary_write
+                .is_some_and(|t| t.elapsed() < Duration::from_secs(1))
+        {
+            return;
+        }
+        self.last_summary_write = Some(Instant::now());
+        let running = StopReason::Running;
+        let summary = self.summary(stop.unwrap_or(&running));
+        if let Some(w) = self.log.as_ref() {
+            if w.summary(&summary).is_err() {
+                self.counters.log_write_failures += 1;
+            }
+        }
+    }
+
+    fn summary(&self, stop: &StopReason) -> FlySummary {
+        let (n, dt, dw) = self.stream_intervals;
+        let n = n as f64;
+        let (rate, rate_wall) = (
+            if dt > 0.0 { n / dt } else { 0.0 },
+            if dw > 0.0 { n / dw } else { 0.0 },
+        );
         let d = self.decoder.counters();
         FlySummary {
             stop_reason: stop.to_string(),
@@ -508,7 +582,16 @@ pub fn fly(cfg: &FlyConfig, args: &FlyOptions) -> Result<FlyOutcome, FlyError> {
             }
         );
     }
+    if let Some(dir) = &args.out {
+        f.log = Some(
+            log::FlyLogWriter::create(dir).map_err(|source| FlyError::Log {
+                dir: dir.display().to_string(),
+                source,
+            })?,
+        );
+    }
     let stop = f.run();
+    f.write_summary(Some(&stop), true);
     let summary = f.summary(&stop);
     let pilot_status = f.pilot.step_without_state(f.t()).status;
     Ok(FlyOutcome {

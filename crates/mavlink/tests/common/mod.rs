@@ -23,14 +23,22 @@ pub fn start_fly(
     text: &str,
     arm_and_takeoff: bool,
 ) -> std::thread::JoinHandle<FlyOutcome> {
+    start_fly_with(
+        text,
+        FlyOptions {
+            connect: format!("udpin:127.0.0.1:{port}"),
+            arm_and_takeoff,
+            ..FlyOptions::default()
+        },
+    )
+}
+
+/// `fly` in a thread of the test process with config `text` and `args`
+/// (quiet, and waiting at most 20 s for the autopilot).
+pub fn start_fly_with(text: &str, mut args: FlyOptions) -> std::thread::JoinHandle<FlyOutcome> {
     let cfg = FlyConfig::parse_str(text, "test.toml").expect("test config");
-    let args = FlyOptions {
-        connect: format!("udpin:127.0.0.1:{port}"),
-        arm_and_takeoff,
-        planner: None,
-        wait_s: 20.0,
-        quiet: true,
-    };
+    args.wait_s = 20.0;
+    args.quiet = true;
     let h = std::thread::spawn(move || fly(&cfg, &args).expect("fly runs"));
     // Let it bind before the mock talks.
     std::thread::sleep(Duration::from_millis(100));

@@ -25,7 +25,7 @@ use crate::planner::{Directive, PlanInput, PlanOutput, Planner};
 use crate::types::{FollowConfig, Setpoint, VehicleLimits, VehicleState};
 
 pub use status::PilotStatus;
-pub use vertical::{Facing, VerticalReading, DOWN_OBSTACLE_ID, UP_OBSTACLE_ID};
+pub use vertical::{Facing, VerticalReading, DOWN_GROUND_BAND_M, DOWN_OBSTACLE_ID, UP_OBSTACLE_ID};
 
 /// Every failsafe's threshold and action constants, in one place (`fly`'s
 /// `[failsafe]` table; the simulator runs with the defaults).
@@ -46,6 +46,10 @@ pub struct FailsafeConfig {
     pub hold_gain_per_s: f64,
     /// Horizontal speed limit of the position hold, m/s.
     pub hold_max_speed_mps: f64,
+    /// The vehicle has a range sensor: without range data the pilot brakes
+    /// (and `fly` does not engage). `false` for a vehicle without one: it
+    /// then follows and avoids nothing.
+    pub require_range_data: bool,
 }
 
 impl Default for FailsafeConfig {
@@ -60,6 +64,7 @@ impl Default for FailsafeConfig {
             state_stale_s: 0.5,
             hold_gain_per_s: 1.0,
             hold_max_speed_mps: 3.0,
+            require_range_data: true,
         }
     }
 }
@@ -278,7 +283,7 @@ impl Pilot {
         self.collect_obstacles(t_s);
         let fs = self.cfg.failsafe;
         let range_age_s = self.range_age_s(t_s);
-        let range_fresh = range_age_s <= fs.obstacle_stale_s;
+        let range_fresh = range_age_s <= fs.obstacle_stale_s || !fs.require_range_data;
         let wanted = if !range_fresh {
             Some(Failsafe::RangeStale)
         } else if gme.stale || !gme.valid {
@@ -356,11 +361,10 @@ impl Pilot {
         self.obstacles.clear();
         self.obstacles
             .extend_from_slice(self.perception.obstacles());
-        let ground_margin_m = self.perception.config().ground_margin_m;
         let stale_s = self.cfg.failsafe.obstacle_stale_s;
         for r in self.vertical.iter().flatten() {
             if t_s - r.t_s <= stale_s {
-                self.obstacles.extend(r.obstacle(ground_margin_m));
+                self.obstacles.extend(r.obstacle());
             }
         }
     }

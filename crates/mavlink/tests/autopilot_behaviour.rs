@@ -1,0 +1,251 @@
+//! What flights against a real PX4 and ArduPilot showed (issue 13), each
+//! against a scripted autopilot on loopback UDP: no arming without range
+//! data, no takeoff command without `--arm-and-takeoff`, a stop request that
+//! hands the vehicle back and leaves the logs, `udpin` locked to the
+//! autopilot, range data on another clock, the setpoint rate over the
+//! streaming time only.
+
+mod common;
+
+use std::net::UdpSocket;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use escapefield_mavlink::codec::Encoder;
+use escapefield_mavlink::fly::engage::StopReason;
+use escapefield_mavlink::fly::FlyOptions;
+use escapefield_mavlink::modes::Firmware;
+use glam::DVec3;
+use mavlink::dialects::ardupilotmega::*;
+
+use common::mock::Mock;
+use common::{event, free_udp_port, join_fly, start_fly, start_fly_with};
+
+const SPEED: f64 = 5.0;
+const DT_MS: u32 = 10;
+
+/// Steps the mock `secs` of its clock with GME reports every 0.3 s and,
+/// when `ring`, an empty ring every 0.1 s.
+fn fly_for(m: &mut Mock, secs: f64, ring: bool) {
+    let steps = (secs * 1000.0 / f64::from(DT_MS)).round() as u32;
+    for _ in 0..steps {
+        if m.t_ms.is_multiple_of(300) {
+            let p = DVec3::new(30.0 + 5.0 * m.t_s(), 0.0, 0.0);
+            m.send_gme(p);
+        }
+        if ring && m.t_ms.is_multiple_of(100) {
+            m.send_empty_ring();
+        }
+        m.step(DT_MS, SPEED);
+    }
+}
+
+fn commands(m: &Mock, cmd: MavCmd) -> Vec<(u32, COMMAND_LONG_DATA)> {
+    m.commands()
+        .into_iter()
+        .filter(|(_, c)| c.command == cmd)
+        .collect()
+}
+
+#[test]
+fn with_no_range_data_it_does_not_arm_and_says_what_it_waits_for() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    fly_for(&mut m, 4.0, false);
+    assert!(
+        commands(&m, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM).is_empty(),
+        "armed with no range data"
+    );
+    assert!(commands(&m, MavCmd::MAV_CMD_DO_SET_MODE).is_empty());
+    assert!(!m.armed);
+    // The lidar comes up: now it streams, asks for OFFBOARD and arms.
+    fly_for(&mut m, 4.0, true);
+    assert!(
+        m.armed && m.in_follow_mode(),
+        "armed once range data arrive"
+    );
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    let (_, text) = event(&out, "waiting for").expect("a waiting event");
+    assert!(text.contains("range data"), "{text}");
+}
+
+#[test]
+fn a_vehicle_declared_without_a_range_sensor_arms_without_range_data() {
+    let port = free_udp_port();
+    let h = start_fly(port, "[failsafe]\nrequire_range_data = false\n", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    fly_for(&mut m, 5.0, false);
+    assert!(m.armed && m.in_follow_mode());
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    assert!(event(&out, "range data stale").is_none());
+}
+
+#[test]
+fn without_arm_and_takeoff_an_ardupilot_in_the_air_is_climbed_with_setpoints_never_a_takeoff() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", false);
+    let mut m = Mock::new(port, Firmware::ArduPilot);
+    // A pilot took off in LOITER to 4 m and armed; fly asks for GUIDED.
+    m.armed = true;
+    m.pos_m = DVec3::new(0.0, 0.0, 4.0);
+    fly_for(&mut m, 8.0, true);
+    assert!(
+        commands(&m, MavCmd::MAV_CMD_NAV_TAKEOFF).is_empty(),
+        "a takeoff command without --arm-and-takeoff"
+    );
+    assert!(m.in_follow_mode());
+    let climbing = m.setpoints().iter().any(|(_, s)| s.vz < -1.0);
+    assert!(climbing, "the pilot climbs with setpoints (NED vz < 0)");
+    assert!(m.pos_m.z > 6.0, "climbed to {:.1} m", m.pos_m.z);
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    assert!(event(&out, "engaged").is_some());
+}
+
+#[test]
+fn the_setpoint_rate_leaves_out_an_ardupilot_takeoff() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::ArduPilot);
+    fly_for(&mut m, 14.0, true);
+    assert!(!commands(&m, MavCmd::MAV_CMD_NAV_TAKEOFF).is_empty());
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    let rate = out.summary.setpoint_rate_hz;
+    assert!((19.5..=20.5).contains(&rate), "setpoint rate {rate:.2} Hz");
+}
+
+#[test]
+fn a_stop_request_hands_px4_back_to_hold_and_leaves_readable_logs() {
+    let port = free_udp_port();
+    let dir = std::env::temp_dir().join(format!("fly-stop-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let stop = Arc::new(AtomicBool::new(false));
+    let h = start_fly_with(
+        "",
+        FlyOptions {
+            connect: format!("udpin:127.0.0.1:{port}"),
+            arm_and_takeoff: true,
+            out: Some(dir.clone()),
+            stop: Some(Arc::clone(&stop)),
+            ..FlyOptions::default()
+        },
+    );
+    let mut m = Mock::new(port, Firmware::Px4);
+    fly_for(&mut m, 6.0, true);
+    assert!(m.armed && m.in_follow_mode());
+    // While flying, the log is on disk already, row by row.
+    let csv_now = std::fs::read_to_string(dir.join("fly.csv")).expect("fly.csv while flying");
+    assert!(csv_now.lines().count() > 20, "rows written as they go");
+    stop.store(true, Ordering::SeqCst);
+    let out = join_fly(h, Duration::from_secs(10), || {
+        if m.t_ms.is_multiple_of(100) {
+            m.send_empty_ring();
+        }
+        m.step(DT_MS, SPEED)
+    });
+    assert!(
+        matches!(out.stop, StopReason::Ended { .. }),
+        "{:?}",
+        out.stop
+    );
+    std::thread::sleep(Duration::from_millis(50));
+    m.poll();
+    let hold = commands(&m, MavCmd::MAV_CMD_DO_SET_MODE)
+        .into_iter()
+        .any(|(_, c)| (c.param1, c.param2, c.param3) == (1.0, 4.0, 3.0));
+    assert!(hold, "asked PX4 for AUTO.LOITER (main 4, sub 3)");
+    let csv = std::fs::read_to_string(dir.join("fly.csv")).expect("fly.csv");
+    assert_eq!(csv.lines().count(), out.rows.len() + 1, "every row on disk");
+    let summary = std::fs::read_to_string(dir.join("fly-summary.json")).expect("summary");
+    let v: serde_json::Value = serde_json::from_str(&summary).expect("JSON");
+    assert!(
+        v["stop_reason"]
+            .as_str()
+            .is_some_and(|s| s.contains("asked to end")),
+        "{summary}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_second_sender_on_the_port_does_not_divert_the_setpoints() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    fly_for(&mut m, 2.0, true);
+    // Someone else sends to fly's port (a ground station's heartbeat).
+    let other = UdpSocket::bind("127.0.0.1:0").expect("bind");
+    other
+        .set_read_timeout(Some(Duration::from_millis(20)))
+        .expect("timeout");
+    let mut enc = Encoder::new(255, 190);
+    let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: MavType::MAV_TYPE_GCS,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: MavModeFlag::empty(),
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    });
+    let n_before = m.setpoints().len();
+    for _ in 0..20 {
+        other
+            .send_to(&enc.encode(&hb), ("127.0.0.1", port))
+            .expect("send");
+        fly_for(&mut m, 0.1, true);
+    }
+    let mut buf = [0u8; 2048];
+    let got = other.recv_from(&mut buf).is_ok();
+    assert!(!got, "fly sent to the second sender");
+    assert!(
+        m.setpoints().len() > n_before + 30,
+        "setpoints still reach the autopilot"
+    );
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    assert!(event(&out, "udpin locked").is_some());
+}
+
+#[test]
+fn range_data_stamped_by_a_clock_2_s_behind_are_not_taken_for_stale() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    let steps = (10.0 * 1000.0 / f64::from(DT_MS)) as u32;
+    for _ in 0..steps {
+        if m.t_ms.is_multiple_of(300) {
+            let p = DVec3::new(30.0 + 5.0 * m.t_s(), 0.0, 0.0);
+            m.send_gme(p);
+        }
+        if m.t_ms.is_multiple_of(100) {
+            // A lidar companion whose uptime is 2.1 s behind the autopilot's.
+            let t_us = u64::from(m.t_ms.saturating_sub(2100)) * 1000;
+            m.send(&MavMessage::OBSTACLE_DISTANCE(OBSTACLE_DISTANCE_DATA {
+                time_usec: t_us.max(1),
+                distances: [4001; 72],
+                min_distance: 10,
+                max_distance: 4000,
+                sensor_type: MavDistanceSensor::MAV_DISTANCE_SENSOR_LASER,
+                increment: 5,
+                increment_f: 5.0,
+                angle_offset: 0.0,
+                frame: MavFrame::MAV_FRAME_BODY_FRD,
+            }));
+        }
+        m.step(DT_MS, SPEED);
+    }
+    assert!(m.armed && m.in_follow_mode(), "engaged");
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    assert!(
+        event(&out, "range data stale").is_none(),
+        "{:?}",
+        out.summary.events
+    );
+    assert!(out.rows.iter().any(|r| r.mode == "engaged"));
+}
