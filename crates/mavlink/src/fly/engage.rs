@@ -225,9 +225,8 @@ impl Fly<'_> {
         if self.origin.is_none() {
             missing.push("the local origin (GPS_GLOBAL_ORIGIN or HOME_POSITION)");
         }
-        if self.failsafe.require_range_data
-            && !(self.pilot.range_age_s(self.t()) <= self.failsafe.obstacle_stale_s)
-        {
+        let range_fresh = self.pilot.range_age_s(self.t()) <= self.failsafe.obstacle_stale_s;
+        if self.failsafe.require_range_data && !range_fresh {
             missing.push(
                 "range data (OBSTACLE_DISTANCE or OBSTACLE_DISTANCE_3D, fresher than failsafe.obstacle_stale_s; a vehicle without a range sensor: set failsafe.require_range_data = false, and nothing is avoided)",
             );

@@ -60,7 +60,8 @@ impl VerticalReading {
             Facing::Down => DOWN_OBSTACLE_ID,
         };
         let p = self.origin_m + self.dir_world * self.range_m;
-        let ground = self.facing == Facing::Down && !(p.z >= self.ground_z_m + DOWN_GROUND_BAND_M);
+        let above_ground = p.z >= self.ground_z_m + DOWN_GROUND_BAND_M;
+        let ground = self.facing == Facing::Down && !above_ground;
         if !p.is_finite() || ground {
             return None;
         }
