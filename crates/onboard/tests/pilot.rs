@@ -169,3 +169,34 @@ fn non_finite_reports_and_scans_are_refused_and_counted() {
         "a refused scan is no range data"
     );
 }
+
+#[test]
+fn straight_above_the_gme_the_yaw_follows_its_direction_of_travel() {
+    // The default offset (0, 0, 10): the drone right above a GME driving north.
+    let mut p = pilot();
+    let mut yaw = None;
+    for k in 0..200 {
+        let t = f64::from(k) / 20.0;
+        let gme = DVec3::new(0.0, 5.0 * t, 0.0);
+        if k % 6 == 0 {
+            p.push_gme(GmeReport { t_s: t, pos_m: gme });
+        }
+        if k % 2 == 0 {
+            let mut scan = empty_scan(t);
+            scan.origin_m = gme + DVec3::Z * 10.0;
+            p.push_scan(&scan, &state(t));
+        }
+        let s = VehicleState {
+            t_s: t,
+            pos_m: gme + DVec3::new(0.5, 0.0, 10.0),
+            vel_mps: DVec3::new(0.0, 5.0, 0.0),
+            yaw_rad: 0.0,
+        };
+        yaw = p.step(t, &s).setpoint.yaw_rad;
+    }
+    let yaw = yaw.expect("a yaw toward the GME");
+    assert!(
+        (yaw - std::f64::consts::FRAC_PI_2).abs() < 0.05,
+        "yaw {yaw:.3} rad, the GME heads north"
+    );
+}

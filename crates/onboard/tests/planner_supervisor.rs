@@ -115,7 +115,7 @@ fn the_first_setpoint_continues_the_one_handed_over() {
 }
 
 #[test]
-fn faces_the_gme_and_keeps_the_yaw_right_above_it() {
+fn faces_the_gme_and_right_above_it_its_direction_of_travel() {
     let ctx = PlannerContext::default();
     let mut p = planner(PlannerKind::Escape, &ctx);
     let here = DVec3::new(0.0, 0.0, 10.0);
@@ -123,10 +123,12 @@ fn faces_the_gme_and_keeps_the_yaw_right_above_it() {
     let out = plan(p.as_mut(), 0.0, &state(0.0, here, DVec3::ZERO), &g);
     let yaw = out.setpoint.yaw_rad.unwrap_or(f64::NAN);
     assert!((yaw - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
-    // 1 m from the GME horizontally: the last yaw is kept.
+    // 1 m from the GME horizontally (the bearing ill-defined): its heading,
+    // east (the GME drives at 10 m/s along x).
     let g = gme_at(0.05, DVec3::new(1.0, 0.0, 0.0), DVec3::new(10.0, 0.0, 0.0));
     let out = plan(p.as_mut(), 0.05, &state(0.05, here, DVec3::ZERO), &g);
-    assert_eq!(out.setpoint.yaw_rad, Some(yaw));
+    assert_eq!(out.setpoint.yaw_rad, Some(g.heading_rad));
+    assert!(g.heading_rad.abs() < 1e-12);
     // yaw = "keep": no yaw command.
     let mut ctx = PlannerContext::default();
     ctx.follow.yaw = YawMode::Keep;

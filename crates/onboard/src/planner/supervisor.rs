@@ -282,9 +282,11 @@ impl Supervisor {
             YawMode::Keep => None,
             YawMode::FaceGme => {
                 if gme_usable(gme) {
-                    if let Some(y) = face_gme_yaw(v.pos_m, gme.pos_m) {
-                        self.last_yaw_rad = Some(y);
-                    }
+                    // Straight above the GME the bearing is ill-defined:
+                    // face its direction of travel instead (PX4 Follow-Me
+                    // points the nose along the target's course too).
+                    let y = face_gme_yaw(v.pos_m, gme.pos_m).unwrap_or(gme.heading_rad);
+                    self.last_yaw_rad = Some(y);
                 }
                 self.last_yaw_rad
             }

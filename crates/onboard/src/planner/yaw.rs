@@ -2,8 +2,9 @@
 
 use glam::DVec3;
 
-/// Within this horizontal distance of the GME the yaw is kept (the bearing is
-/// ill-defined straight above it), m.
+/// Within this horizontal distance of the GME the bearing to it is
+/// ill-defined (straight above it): the supervisor faces the GME's heading
+/// instead, m.
 pub const FACE_GME_MIN_DIST_M: f64 = 2.0;
 
 /// The yaw that points the nose from `drone_m` toward `gme_m` (horizontally),
