@@ -249,3 +249,54 @@ fn range_data_stamped_by_a_clock_2_s_behind_are_not_taken_for_stale() {
     );
     assert!(out.rows.iter().any(|r| r.mode == "engaged"));
 }
+
+#[test]
+fn implausible_or_foreign_gme_reports_are_refused_and_counted_not_chased() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    fly_for(&mut m, 6.0, true);
+    assert!(m.armed && m.in_follow_mode());
+    let mut stranger = Encoder::new(77, 1);
+    for k in 0..5 {
+        // From the GME's own system: latitude INT32_MAX, then NaN altitude, then 5 km away.
+        let bad = [
+            (i32::MAX, 0, 0.0f32),
+            (473_977_000, 85_456_000, f32::NAN),
+            (474_427_000, 85_456_000, 0.0),
+        ];
+        let (lat, lon, alt) = bad[k % 3];
+        m.send_as_gme(&MavMessage::FOLLOW_TARGET(FOLLOW_TARGET_DATA {
+            timestamp: u64::from(m.t_ms),
+            lat,
+            lon,
+            alt,
+            est_capabilities: 1,
+            ..FOLLOW_TARGET_DATA::default()
+        }));
+        // From a stranger: a target 1 km away.
+        let msg = MavMessage::FOLLOW_TARGET(FOLLOW_TARGET_DATA {
+            timestamp: u64::from(m.t_ms),
+            lat: 473_987_000,
+            lon: 85_456_000,
+            est_capabilities: 1,
+            ..FOLLOW_TARGET_DATA::default()
+        });
+        m.send_raw(&stranger.encode(&msg));
+        fly_for(&mut m, 0.3, true);
+    }
+    fly_for(&mut m, 1.0, true);
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    let c = out.summary.counters;
+    assert!(c.gme_rejected_source >= 5, "{c:?}");
+    assert!(c.gme_rejected_implausible >= 3, "{c:?}");
+    // The estimate stayed with the real GME (30 m + 5 m/s east of the origin).
+    let last = out.rows.last().expect("rows");
+    let truth = 30.0 + 5.0 * last.t_s;
+    assert!(
+        (last.gme_m.x - truth).abs() < 10.0 && last.gme_m.y.abs() < 10.0,
+        "GME estimate {:?} vs x = {truth:.1}",
+        last.gme_m
+    );
+}

@@ -160,26 +160,32 @@ fn one_recorded_sequence_gives_the_same_setpoints_through_the_simulator_path_and
     let mut m = Mock::new(port, Firmware::Px4);
     m.armed = true;
     let (p0, _) = vehicle_at(0);
-    let mut waited_ms = 0;
-    while !m.in_follow_mode() || waited_ms < 300 {
-        if m.in_follow_mode() {
-            waited_ms += DT_MS;
-        }
-        m.step_scripted(DT_MS, SPEED, p0, DVec3::ZERO);
-        assert!(m.t_ms < 10_000, "fly did not engage within 10 s");
-    }
-    let t0_ms = m.t_ms;
-    let origin = LocalOrigin::new(ORIGIN);
     // What was sent, on the autopilot clock: GME reports as `fly` decodes
     // them, rings, states.
     let mut reports: Vec<(u32, GmeReport)> = Vec::new();
     let mut rings: Vec<(u32, [u16; 72])> = Vec::new();
     let mut states: BTreeMap<u32, (VehicleState, DQuat)> = BTreeMap::new();
-    // The state sent at the end of the last engaging step.
-    states.insert(
-        t0_ms,
-        quantized_state(f64::from(t0_ms) * 1e-3, p0, DVec3::ZERO),
-    );
+    // Engaging: the vehicle hovers at the start, its lidar already on (fly
+    // engages only with range data).
+    let mut waited_ms = 0;
+    while !m.in_follow_mode() || waited_ms < 300 {
+        if m.in_follow_mode() {
+            waited_ms += DT_MS;
+        }
+        if m.t_ms.is_multiple_of(100) {
+            let cm = ring_cm(quantized_state(0.0, p0, DVec3::ZERO).0.pos_m);
+            rings.push((m.t_ms, cm));
+            m.send_ring_cm(cm);
+        }
+        m.step_scripted(DT_MS, SPEED, p0, DVec3::ZERO);
+        states.insert(
+            m.t_ms,
+            quantized_state(f64::from(m.t_ms) * 1e-3, p0, DVec3::ZERO),
+        );
+        assert!(m.t_ms < 10_000, "fly did not engage within 10 s");
+    }
+    let t0_ms = m.t_ms;
+    let origin = LocalOrigin::new(ORIGIN);
     for k in 0..RECORD_MS / DT_MS {
         let rec_ms = k * DT_MS;
         let t_ms = m.t_ms;
@@ -228,25 +234,21 @@ fn one_recorded_sequence_gives_the_same_setpoints_through_the_simulator_path_and
     // same configuration, at the ticks `fly` planned on.
     let cfg = FlyConfig::defaults().expect("defaults");
     let mut pilot = cfg.pilot(PlannerKind::Escape).expect("pilot");
-    let rows: Vec<_> = out
-        .rows
-        .iter()
-        .filter(|r| r.status.is_some() && r.t_s * 1000.0 >= f64::from(t0_ms) - 0.5)
-        .collect();
+    let all_rows: Vec<_> = out.rows.iter().collect();
+    let rows: Vec<_> = all_rows.iter().filter(|r| r.status.is_some()).collect();
     assert!(rows.len() > 500, "engaged ticks: {}", rows.len());
+    assert!(rows[0].t_s * 1000.0 >= f64::from(t0_ms) - 300.5);
     let (mut next_report, mut next_ring) = (0, 0);
     let mut seen: Vec<PilotStatus> = Vec::new();
     let wire = m.setpoints();
-    for (i, r) in rows.iter().enumerate() {
+    let mut engaged = 0;
+    for r in &all_rows {
         let t_ms = (r.t_s * 1000.0).round() as u32;
         let (state, _) = states.get(&t_ms).copied().unwrap_or_else(|| {
             let (p, _) = vehicle_at(0);
             quantized_state(r.t_s, p, DVec3::ZERO)
         });
         assert_eq!(r.vehicle.pos_m, state.pos_m, "fly's state at {t_ms} ms");
-        if i == 0 {
-            pilot.activate(r.t_s, &Setpoint::HOLD, &state);
-        }
         // What had arrived before this state: sent at an earlier step.
         while next_report < reports.len() && reports[next_report].0 < t_ms {
             pilot.push_gme(reports[next_report].1);
@@ -261,6 +263,14 @@ fn one_recorded_sequence_gives_the_same_setpoints_through_the_simulator_path_and
             let (pose, q) = states[&ring_ms];
             pilot.push_scan(&ring_scan(pose.t_s, &cm, pose.pos_m, q), &state);
         }
+        if r.status.is_none() {
+            // Engaging: fly streams holds; the pilot only takes the data.
+            continue;
+        }
+        if engaged == 0 {
+            pilot.activate(r.t_s, &Setpoint::HOLD, &state);
+        }
+        engaged += 1;
         let sim = pilot.step(r.t_s, &state);
         let fly_status = r.status.expect("engaged row");
         assert_eq!(sim.status, fly_status, "status at {t_ms} ms");

@@ -184,6 +184,11 @@ pub struct FlyCounters {
     pub gme_reports: u64,
     /// GME reports dropped because the local origin was not known yet.
     pub gme_without_origin: u64,
+    /// GME reports (FOLLOW_TARGET) from a system other than `mavlink.gme_system_id`.
+    pub gme_rejected_source: u64,
+    /// GME reports refused as implausible: no valid position, not finite,
+    /// out of range of the origin, or a jump faster than a ground vehicle.
+    pub gme_rejected_implausible: u64,
     /// GME reports stamped with their arrival time (their own was not on the autopilot's clock).
     pub gme_arrival_stamped: u64,
     /// Range data (OBSTACLE_DISTANCE, DISTANCE_SENSOR) stamped with their arrival time.

@@ -22,28 +22,29 @@ impl Fly<'_> {
         let gme_ok_ft = m.gme_source != GmeSource::GlobalPositionInt;
         let gme_ok_gpi = m.gme_source != GmeSource::FollowTarget;
         if let MavMessage::FOLLOW_TARGET(ft) = &f.msg {
-            if gme_ok_ft {
+            if !gme_ok_ft {
+                self.counters.unused += 1;
+            } else if f.system_id != m.gme_system_id {
+                // Only the configured GME source: anyone else's target is not ours.
+                self.counters.gme_rejected_source += 1;
+            } else {
                 match &self.origin {
-                    Some(o) => {
-                        if let Some(fix) = gme_from_follow_target(ft, o) {
-                            self.gme_fix(fix);
-                        }
-                    }
+                    Some(o) => match gme_from_follow_target(ft, o) {
+                        Some(fix) => self.gme_fix(fix),
+                        None => self.counters.gme_rejected_implausible += 1,
+                    },
                     None => self.counters.gme_without_origin += 1,
                 }
-            } else {
-                self.counters.unused += 1;
             }
             return;
         }
         if f.system_id == m.gme_system_id && f.system_id != ap.system_id {
             match &f.msg {
                 MavMessage::GLOBAL_POSITION_INT(g) if gme_ok_gpi => match &self.origin {
-                    Some(o) => {
-                        if let Some(fix) = gme_from_global_position(g, o) {
-                            self.gme_fix(fix);
-                        }
-                    }
+                    Some(o) => match gme_from_global_position(g, o) {
+                        Some(fix) => self.gme_fix(fix),
+                        None => self.counters.gme_rejected_implausible += 1,
+                    },
                     None => self.counters.gme_without_origin += 1,
                 },
                 _ => self.counters.unused += 1,
@@ -267,6 +268,7 @@ impl Fly<'_> {
                 self.poses = PoseHistory::default();
                 self.next_tick_s = None;
                 self.pilot.reset();
+                self.last_gme_fix = None;
                 self.activate = true;
             }
             Some(now) if t_s <= now => {}
@@ -292,8 +294,34 @@ impl Fly<'_> {
         t
     }
 
+    /// Takes a GME fix that passes the plausibility gates: finite, within
+    /// [`GME_MAX_RANGE_M`] of the local origin horizontally and
+    /// [`GME_MAX_HEIGHT_M`] vertically, and no faster than
+    /// [`GME_MAX_SPEED_MPS`] (plus [`GME_JUMP_SLACK_M`] of noise) from the
+    /// last one taken. After `failsafe.gme_stale_s` without a fix taken, the
+    /// next one in range is taken whatever the jump (the GME may have been
+    /// moved): a flood of implausible reports ends in the GME-stale hold,
+    /// never in chasing them.
     pub(super) fn gme_fix(&mut self, fix: GmeFix) {
         let now = self.t();
+        let p = fix.pos_m;
+        let in_range = p.is_finite()
+            && p.truncate().length() <= GME_MAX_RANGE_M
+            && p.z.abs() <= GME_MAX_HEIGHT_M;
+        if !in_range {
+            self.counters.gme_rejected_implausible += 1;
+            return;
+        }
+        if let Some((t_last, p_last)) = self.last_gme_fix {
+            let dt = (now - t_last).max(0.0);
+            let fresh = dt <= self.failsafe.gme_stale_s;
+            let jump = (p - p_last).truncate().length();
+            if fresh && jump > GME_MAX_SPEED_MPS * dt + GME_JUMP_SLACK_M {
+                self.counters.gme_rejected_implausible += 1;
+                return;
+            }
+        }
+        self.last_gme_fix = Some((now, p));
         let plausible = fix.t_msg_s <= now + 0.5 && fix.t_msg_s >= now - 10.0;
         let t_s = match self.cfg.mavlink.gme_timestamps {
             GmeTimestamps::Message => fix.t_msg_s,

@@ -183,7 +183,20 @@ struct Fly<'a> {
     waiting_for: String,
     takeoff_z_m: f64,
     stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// The last GME fix taken: arrival time (autopilot clock, s), position (m).
+    last_gme_fix: Option<(f64, DVec3)>,
 }
+
+/// A GME fix farther than this from the local origin horizontally is
+/// implausible, m (a follow flight stays within radio range).
+pub const GME_MAX_RANGE_M: f64 = 20_000.0;
+/// A GME fix more than this above or below the local origin is implausible, m.
+pub const GME_MAX_HEIGHT_M: f64 = 2_000.0;
+/// A GME fix that implies a faster move than this from the last one taken is
+/// implausible, m/s (a ground vehicle; the planner's design speed is 20 m/s).
+pub const GME_MAX_SPEED_MPS: f64 = 60.0;
+/// Position noise allowed on top of [`GME_MAX_SPEED_MPS`], m.
+pub const GME_JUMP_SLACK_M: f64 = 20.0;
 
 /// Wall-clock time of one wait for bytes.
 const RECV_SLICE: Duration = Duration::from_millis(5);
@@ -262,6 +275,7 @@ impl<'a> Fly<'a> {
             waiting_for: String::new(),
             takeoff_z_m: 0.0,
             stop_flag: args.stop.clone(),
+            last_gme_fix: None,
         })
     }
 
