@@ -300,3 +300,36 @@ fn implausible_or_foreign_gme_reports_are_refused_and_counted_not_chased() {
         last.gme_m
     );
 }
+
+#[test]
+fn px4s_speed_limit_below_the_configured_one_is_flown_with_and_said() {
+    let port = free_udp_port();
+    let h = start_fly(port, "", true);
+    let mut m = Mock::new(port, Firmware::Px4);
+    // PX4's default MPC_XY_VEL_MAX: 12 m/s, below fly's default 25 m/s.
+    m.params[0].1 = 12.0;
+    fly_for(&mut m, 6.0, true);
+    assert!(m.armed && m.in_follow_mode());
+    // The GME runs away at 5 m/s 30 m ahead: the planner asks for its most, 12 m/s.
+    fly_for(&mut m, 6.0, true);
+    let fastest = m
+        .setpoints()
+        .iter()
+        .map(|(_, s)| f64::from(s.vx).hypot(f64::from(s.vy)))
+        .fold(0.0, f64::max);
+    assert!(
+        fastest <= 12.0 + 1e-3,
+        "a setpoint of {fastest:.2} m/s above MPC_XY_VEL_MAX"
+    );
+    assert!(
+        commands(&m, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM).len() == 1,
+        "armed once"
+    );
+    m.take_over();
+    let out = join_fly(h, Duration::from_secs(10), || m.step(DT_MS, SPEED));
+    let (_, text) = event(&out, "MPC_XY_VEL_MAX").expect("a warning about the limit");
+    assert!(
+        text.contains("drone.max_speed_mps") && text.contains("raise"),
+        "{text}"
+    );
+}

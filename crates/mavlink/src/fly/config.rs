@@ -389,8 +389,21 @@ impl FlyConfig {
 
     /// The pilot that flies `kind` with this configuration.
     pub fn pilot(&self, kind: PlannerKind) -> Result<Pilot, ConfigError> {
-        let planner = self
-            .onboard
+        self.pilot_with_drone(kind, self.onboard.drone.clone())
+    }
+
+    /// The pilot that flies `kind` with this configuration and the `[drone]`
+    /// table `drone` (the configuration's, lowered to the autopilot's limits).
+    pub fn pilot_with_drone(
+        &self,
+        kind: PlannerKind,
+        drone: escapefield_scenario::DroneCfg,
+    ) -> Result<Pilot, ConfigError> {
+        let onboard = OnboardTables {
+            drone,
+            ..self.onboard.clone()
+        };
+        let planner = onboard
             .planner_for(kind)
             .map_err(|message| ConfigError::Value {
                 file: "(config)".into(),
@@ -399,10 +412,7 @@ impl FlyConfig {
                 key: format!("planner.{}", kind.name()),
                 message,
             })?;
-        Ok(Pilot::new(
-            self.onboard.pilot_config(self.failsafe),
-            planner,
-        ))
+        Ok(Pilot::new(onboard.pilot_config(self.failsafe), planner))
     }
 
     /// The vehicle's limits (`[drone]`).

@@ -225,6 +225,9 @@ impl Fly<'_> {
         if self.origin.is_none() {
             missing.push("the local origin (GPS_GLOBAL_ORIGIN or HOME_POSITION)");
         }
+        if !self.ap_limits.applied {
+            missing.push("the autopilot's speed and acceleration limits (PARAM_VALUE)");
+        }
         let range_fresh = self.pilot.range_age_s(self.t()) <= self.failsafe.obstacle_stale_s;
         if self.failsafe.require_range_data && !range_fresh {
             missing.push(
@@ -288,6 +291,8 @@ impl Fly<'_> {
             Phase::Stopped(_) => {}
             Phase::WaitAutopilot => self.set_phase(Phase::WaitReady),
             Phase::WaitReady => {
+                self.request_limits();
+                self.maybe_apply_limits();
                 let missing = self.missing_for_engage();
                 if missing.is_empty() {
                     self.waiting_for.clear();

@@ -114,6 +114,7 @@ impl Fly<'_> {
                     self.counters.sensor_rejected += 1;
                 }
             }
+            MavMessage::PARAM_VALUE(p) if from_autopilot => self.param_value(p),
             MavMessage::HOME_POSITION(h) => {
                 let home_m = ned_to_enu([f64::from(h.x), f64::from(h.y), f64::from(h.z)]);
                 let g = LatLonAlt::from_int(h.latitude, h.longitude, h.altitude);

@@ -23,6 +23,7 @@ pub mod engage;
 mod failsafe;
 pub mod log;
 mod messages;
+pub mod params;
 
 use std::time::{Duration, Instant};
 
@@ -32,8 +33,8 @@ use escapefield_onboard::types::{Setpoint, VehicleLimits, VehicleState};
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavFrame, MavLandedState, MavMessage, MavModeFlag, MavResult, MavState,
-    MavType, PositionTargetTypemask, COMMAND_LONG_DATA, HEARTBEAT_DATA,
-    SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MavType, PositionTargetTypemask, COMMAND_LONG_DATA, HEARTBEAT_DATA, PARAM_REQUEST_READ_DATA,
+    PARAM_VALUE_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use crate::codec::{Decoder, Encoder, Frame};
@@ -185,6 +186,8 @@ struct Fly<'a> {
     stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// The last GME fix taken: arrival time (autopilot clock, s), position (m).
     last_gme_fix: Option<(f64, DVec3)>,
+    planner_kind: escapefield_onboard::planner::PlannerKind,
+    ap_limits: params::AutopilotLimits,
 }
 
 /// A GME fix farther than this from the local origin horizontally is
@@ -276,6 +279,8 @@ impl<'a> Fly<'a> {
             takeoff_z_m: 0.0,
             stop_flag: args.stop.clone(),
             last_gme_fix: None,
+            planner_kind,
+            ap_limits: params::AutopilotLimits::default(),
         })
     }
 

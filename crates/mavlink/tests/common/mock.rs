@@ -67,6 +67,9 @@ pub struct Mock {
     pub takeoff_z_m: Option<f64>,
     /// Answer mode requests (false: refuse them).
     pub grant_modes: bool,
+    /// The parameters it answers PARAM_REQUEST_READ with (name, value in
+    /// the autopilot's units): PX4's or ArduPilot's defaults.
+    pub params: Vec<(String, f32)>,
     last_heartbeat_ms: Option<u32>,
 }
 
@@ -96,6 +99,24 @@ impl Mock {
             setpoint: None,
             takeoff_z_m: None,
             grant_modes: true,
+            // Limits no lower than fly's defaults (25 m/s, 3 and 1.5 m/s up
+            // and down, 5 m/s^2): the tests set lower ones where they mean to.
+            params: match firmware {
+                Firmware::Px4 => vec![
+                    ("MPC_XY_VEL_MAX".into(), 25.0),
+                    ("MPC_Z_VEL_MAX_UP".into(), 3.0),
+                    ("MPC_Z_VEL_MAX_DN".into(), 1.5),
+                    ("MPC_ACC_HOR".into(), 5.0),
+                    ("MPC_TILTMAX_AIR".into(), 45.0),
+                ],
+                Firmware::ArduPilot => vec![
+                    ("WPNAV_SPEED".into(), 2500.0),
+                    ("WPNAV_SPEED_UP".into(), 300.0),
+                    ("WPNAV_SPEED_DN".into(), 150.0),
+                    ("WPNAV_ACCEL".into(), 500.0),
+                    ("ANGLE_MAX".into(), 4500.0),
+                ],
+            },
             last_heartbeat_ms: None,
         }
     }
@@ -253,6 +274,23 @@ impl Mock {
                     f64::from(m.vz),
                 ]);
                 self.setpoint = Some((self.t_ms, v));
+            }
+            MavMessage::PARAM_REQUEST_READ(r) => {
+                let name = r
+                    .param_id
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string();
+                if let Some(&(_, v)) = self.params.iter().find(|(n, _)| *n == name) {
+                    self.send(&MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+                        param_value: v,
+                        param_count: self.params.len() as u16,
+                        param_index: 0,
+                        param_id: name.as_str().into(),
+                        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+                    }));
+                }
             }
             MavMessage::COMMAND_LONG(c) => match c.command {
                 MavCmd::MAV_CMD_DO_SET_MODE => {
