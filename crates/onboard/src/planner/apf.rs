@@ -14,8 +14,9 @@
 use glam::DVec3;
 use serde::Deserialize;
 
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::num::{below, positive};
-use super::registry::PlannerContext;
 use super::relative::RelativeState;
 use super::repulsion::away_unit;
 use super::supervisor::{Law, LawOutput, Supervised};
@@ -82,9 +83,7 @@ pub struct ApfLaw {
 }
 
 impl Law for ApfLaw {
-    fn name(&self) -> &'static str {
-        "apf"
-    }
+    const KIND: PlannerKind = PlannerKind::Apf;
 
     fn step(
         &mut self,

@@ -46,7 +46,8 @@ use glam::{DVec2, DVec3};
 use serde::Deserialize;
 
 use super::attraction::{attraction, AttractionGains, Gates};
-use super::registry::PlannerContext;
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
@@ -373,9 +374,7 @@ pub struct BendyRulerLaw {
 }
 
 impl Law for BendyRulerLaw {
-    fn name(&self) -> &'static str {
-        "bendyruler"
-    }
+    const KIND: PlannerKind = PlannerKind::BendyRuler;
 
     fn reset(&mut self) {
         self.state = BendyState::default();

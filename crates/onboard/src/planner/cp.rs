@@ -43,7 +43,8 @@ use glam::{DVec2, DVec3};
 use serde::Deserialize;
 
 use super::attraction::{attraction, AttractionGains, Gates};
-use super::registry::PlannerContext;
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
@@ -261,9 +262,7 @@ pub struct CpLaw {
 }
 
 impl Law for CpLaw {
-    fn name(&self) -> &'static str {
-        "cp"
-    }
+    const KIND: PlannerKind = PlannerKind::Cp;
 
     fn step(
         &mut self,

@@ -9,7 +9,8 @@ use glam::DVec3;
 use serde::Deserialize;
 
 use super::attraction::{attraction, AttractionGains, Gates};
-use super::registry::PlannerContext;
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 use super::supervisor::{Law, LawOutput, Supervised};
@@ -59,9 +60,7 @@ pub struct DapfLaw {
 }
 
 impl Law for DapfLaw {
-    fn name(&self) -> &'static str {
-        "dapf"
-    }
+    const KIND: PlannerKind = PlannerKind::Dapf;
 
     fn step(
         &mut self,

@@ -3,7 +3,8 @@
 use serde::Deserialize;
 
 use super::attraction::{attraction, AttractionGains, Gates};
-use super::registry::PlannerContext;
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
@@ -23,9 +24,7 @@ pub struct FollowLaw {
 }
 
 impl Law for FollowLaw {
-    fn name(&self) -> &'static str {
-        "follow"
-    }
+    const KIND: PlannerKind = PlannerKind::Follow;
 
     fn step(
         &mut self,

@@ -172,10 +172,12 @@ pub enum Directive {
 pub mod apf;
 mod attraction;
 pub mod bendyruler;
+mod context;
 pub mod cp;
 pub mod dapf;
 pub mod escape;
 mod follow;
+mod kind;
 mod limiter;
 mod num;
 mod registry;
@@ -188,12 +190,14 @@ mod yaw;
 pub use apf::{ApfParams, ApfPlanner};
 pub use attraction::{attraction, exp_sat, split_sign_term, AttractionGains, Gates};
 pub use bendyruler::{BendyRulerParams, BendyRulerPlanner};
+pub use context::PlannerContext;
 pub use cp::{CpParams, CpPlanner};
 pub use dapf::{DapfParams, DapfPlanner};
 pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
 pub use follow::{FollowLaw, FollowParams, FollowPlanner};
+pub use kind::PlannerKind;
 pub use limiter::{SetpointLimiter, BRAKE_ACCEL_FACTOR, VERTICAL_ACCEL_MPS2};
-pub use registry::{build_planner, PlannerContext, PlannerKind};
+pub use registry::build_planner;
 pub use relative::RelativeState;
 pub use repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 pub use supervisor::{

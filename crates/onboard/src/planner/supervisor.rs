@@ -5,8 +5,9 @@
 
 use glam::DVec3;
 
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::limiter::{SetpointLimiter, VERTICAL_ACCEL_MPS2};
-use super::registry::PlannerContext;
 use super::relative::RelativeState;
 use super::yaw::face_gme_yaw;
 use super::{Directive, EscapeCase, Forces, PlanInput, PlanOutput, Planner, Side, Status};
@@ -49,8 +50,8 @@ pub struct LawOutput {
 /// A planner's own control law. [`Supervised`] calls [`step`](Law::step) only after
 /// the climb, with a valid, fresh GME estimate and a finite vehicle state.
 pub trait Law: Send {
-    /// The planner's name (`escape`, `follow`, ...).
-    fn name(&self) -> &'static str;
+    /// Which planner this is the law of (its name is [`PlannerKind::name`]).
+    const KIND: PlannerKind;
     /// Forgets any state kept between cycles (on a hand-over).
     fn reset(&mut self) {}
     /// How many times the usual rate (`max_accel_mps2`) the sideways setpoint
@@ -377,7 +378,7 @@ impl<L: Law> Supervised<L> {
 
 impl<L: Law> Planner for Supervised<L> {
     fn name(&self) -> &'static str {
-        self.law.name()
+        L::KIND.name()
     }
 
     fn activate(&mut self, _t_s: f64, last_setpoint: &Setpoint, vehicle: &VehicleState) {

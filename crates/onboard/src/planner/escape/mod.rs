@@ -30,8 +30,9 @@ use serde::Deserialize;
 use head_on::{head_on_step, HeadOnState};
 
 use super::attraction::{attraction, AttractionGains, Gates};
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::limiter::BRAKE_ACCEL_FACTOR;
-use super::registry::PlannerContext;
 use super::relative::RelativeState;
 use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 use super::supervisor::{Law, LawOutput, Supervised};
@@ -394,9 +395,7 @@ fn toward_track_m(rel_m: DVec3, side: Side) -> f64 {
 }
 
 impl Law for EscapeLaw {
-    fn name(&self) -> &'static str {
-        "escape"
-    }
+    const KIND: PlannerKind = PlannerKind::Escape;
 
     fn reset(&mut self) {
         self.active = None;
