@@ -3,18 +3,14 @@
 //! plots per planner, one panel per family), as SVG and PNG.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::{register_font, FontStyle};
 
 use crate::evaluate::RunRecord;
-use crate::stats::percentile;
 use crate::summary::SummaryRow;
-
-/// The bundled font (DejaVu Sans, the same file the path figures use).
-const FONT_TTF: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
+use escapefield_eval::font;
+use escapefield_eval::stats::percentile;
 
 /// A chart could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
@@ -24,19 +20,6 @@ pub struct ChartError {
     pub path: String,
     /// What went wrong.
     pub message: String,
-}
-
-fn font_ready() -> Result<(), String> {
-    static READY: OnceLock<Result<(), String>> = OnceLock::new();
-    READY
-        .get_or_init(|| {
-            for style in [FontStyle::Normal, FontStyle::Bold] {
-                register_font("sans-serif", style, FONT_TTF)
-                    .map_err(|_| "the bundled font could not be read".to_string())?;
-            }
-            Ok(())
-        })
-        .clone()
 }
 
 /// Line colours of the planners (matplotlib's tab10), in order.
@@ -90,7 +73,7 @@ where
     };
     for (area, fam) in areas.iter().zip(families) {
         let mut chart = ChartBuilder::on(area)
-            .caption(*fam, ("sans-serif", 22))
+            .caption(*fam, (font::FAMILY, 22))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
@@ -99,7 +82,7 @@ where
             .configure_mesh()
             .x_desc("GME speed, m/s")
             .y_desc("success, %")
-            .label_style(("sans-serif", 14))
+            .label_style((font::FAMILY, 14))
             .draw()?;
         for (k, p) in planners.iter().enumerate() {
             let mut pts: Vec<(f64, f64)> = rows
@@ -122,7 +105,7 @@ where
             .position(SeriesLabelPosition::LowerLeft)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
-            .label_font(("sans-serif", 13))
+            .label_font((font::FAMILY, 13))
             .draw()?;
     }
     root.present()?;
@@ -156,7 +139,7 @@ where
             .collect();
         let n = planners.len() as f64;
         let mut chart = ChartBuilder::on(area)
-            .caption(*fam, ("sans-serif", 22))
+            .caption(*fam, (font::FAMILY, 22))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
@@ -175,7 +158,7 @@ where
                 }
             })
             .y_desc("smallest clearance per run, m")
-            .label_style(("sans-serif", 14))
+            .label_style((font::FAMILY, 14))
             .draw()?;
         chart.draw_series(std::iter::once(PathElement::new(
             vec![(-0.5, d0_m), (n - 0.5, d0_m)],
@@ -231,7 +214,7 @@ pub fn write_success_vs_speed(
     families: &[&str],
     planners: &[&str],
 ) -> Result<(), ChartError> {
-    font_ready().map_err(|e| err(dir, e))?;
+    font::ensure_registered().map_err(|e| err(dir, e))?;
     let (nr, nc) = grid_dims(families.len());
     let size = (460 * nc as u32, 340 * nr as u32);
     let svg = dir.join("success_vs_speed.svg");
@@ -253,7 +236,7 @@ pub fn write_clearance(
     planners: &[&str],
     d0_m: f64,
 ) -> Result<(), ChartError> {
-    font_ready().map_err(|e| err(dir, e))?;
+    font::ensure_registered().map_err(|e| err(dir, e))?;
     let (nr, nc) = grid_dims(families.len());
     let size = (460 * nc as u32, 340 * nr as u32);
     let svg = dir.join("clearance.svg");

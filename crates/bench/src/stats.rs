@@ -1,30 +1,5 @@
-//! Percentiles, and a histogram of planner step times that runs can be pooled in.
-
-/// The `p`-th percentile (0 to 100) of `values`, linear between order
-/// statistics (NaN values are ignored); `None` if there are none.
-///
-/// ```
-/// use escapefield_bench::stats::percentile;
-/// assert_eq!(percentile(&[3.0, 1.0, 2.0], 50.0), Some(2.0));
-/// assert_eq!(percentile(&[0.0, 10.0], 5.0), Some(0.5));
-/// assert_eq!(percentile(&[], 50.0), None);
-/// ```
-pub fn percentile(values: &[f64], p: f64) -> Option<f64> {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| !x.is_nan()).collect();
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let rank = (p.clamp(0.0, 100.0) / 100.0) * (v.len() - 1) as f64;
-    let (lo, hi) = (rank.floor() as usize, rank.ceil() as usize);
-    let frac = rank - lo as f64;
-    Some(v[lo] + (v[hi] - v[lo]) * frac)
-}
-
-/// The median of `values`; `None` if there are none.
-pub fn median(values: &[f64]) -> Option<f64> {
-    percentile(values, 50.0)
-}
+//! A histogram of planner step times that runs can be pooled in (the
+//! percentile of plain values is [`escapefield_eval::stats::percentile`]).
 
 /// Bins per factor of 10 of the step-time histogram.
 const BINS_PER_DECADE: f64 = 50.0;

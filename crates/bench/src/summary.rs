@@ -19,7 +19,8 @@ use std::fmt::Write;
 use serde::Serialize;
 
 use crate::evaluate::{Outcome, RunRecord};
-use crate::stats::{median, percentile, StepHistogram};
+use crate::stats::StepHistogram;
+use escapefield_eval::stats::{median, percentile};
 
 /// One row of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]

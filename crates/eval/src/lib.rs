@@ -11,8 +11,10 @@
 
 pub mod error;
 pub mod figure;
+pub mod font;
 pub mod metrics;
 pub mod outputs;
+pub mod stats;
 pub mod summary;
 pub mod track;
 pub mod trajectory;

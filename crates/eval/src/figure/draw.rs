@@ -1,12 +1,10 @@
 //! Laying out and drawing a path figure with plotters (SVG and PNG backends).
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{register_font, FontStyle};
 
 use super::camera::{Camera, Projector, View};
 use super::geom2d::{clip_polygon, clip_polyline, Rect2, P2};
@@ -14,10 +12,8 @@ use super::scene::{self, Anchor, Glyph, Prim, Scene};
 use super::{LineStyle, MarkerShape, PathFigure, Rgb};
 use crate::error::EvalError;
 
-/// The bundled font (DejaVu Sans; its licence allows redistribution).
-const FONT_TTF: &[u8] = include_bytes!("../../../../assets/fonts/DejaVuSans.ttf");
 /// The font family every text uses.
-const FONT: &str = "sans-serif";
+const FONT: &str = crate::font::FAMILY;
 
 /// Height of the title row, px.
 const TITLE_H: u32 = 44;
@@ -31,24 +27,6 @@ const TOP: u32 = 30;
 const RIGHT: u32 = 28;
 /// 3-D panel margin on the other sides, px.
 const MARGIN_3D: u32 = 12;
-
-fn font_ready() -> Result<(), String> {
-    static READY: OnceLock<Result<(), String>> = OnceLock::new();
-    READY
-        .get_or_init(|| {
-            for style in [
-                FontStyle::Normal,
-                FontStyle::Bold,
-                FontStyle::Italic,
-                FontStyle::Oblique,
-            ] {
-                register_font(FONT, style, FONT_TTF)
-                    .map_err(|_| "the bundled font could not be read".to_string())?;
-            }
-            Ok(())
-        })
-        .clone()
-}
 
 fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c.0, c.1, c.2)
@@ -838,7 +816,7 @@ pub(crate) fn write_svg(fig: &PathFigure, view: View, path: &Path) -> Result<(),
 /// `fig` in `view` as an SVG document.
 pub(crate) fn svg_string(fig: &PathFigure, view: View) -> Result<String, EvalError> {
     let p = Path::new("<svg>");
-    font_ready().map_err(|m| plot_err(p, m))?;
+    crate::font::ensure_registered().map_err(|m| plot_err(p, m))?;
     let ps = panels(fig, view);
     let size = figure_size(fig, &ps);
     let mut out = String::new();
@@ -851,7 +829,7 @@ pub(crate) fn svg_string(fig: &PathFigure, view: View) -> Result<String, EvalErr
 
 /// Writes `fig` in `view` as PNG to `path`.
 pub(crate) fn write_png(fig: &PathFigure, view: View, path: &Path) -> Result<(), EvalError> {
-    font_ready().map_err(|m| plot_err(path, m))?;
+    crate::font::ensure_registered().map_err(|m| plot_err(path, m))?;
     let ps = panels(fig, view);
     let size = figure_size(fig, &ps);
     let root = BitMapBackend::new(path, size).into_drawing_area();

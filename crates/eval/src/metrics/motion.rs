@@ -2,6 +2,8 @@
 
 use glam::DVec3;
 
+use crate::stats::percentile;
+
 /// Speed a velocity component must exceed on both sides of a sign change for
 /// the change to count as a reversal, m/s.
 pub const REVERSAL_THRESHOLD_MPS: f64 = 0.3;
@@ -80,27 +82,23 @@ pub fn jerk_rms(t_s: &[f64], vel_mps: &[DVec3]) -> f64 {
     }
 }
 
-/// The median and the 99th percentile (nearest rank) of the finite values; (0, 0) without any.
+/// The median and the 99th percentile of the finite values, in their unit
+/// (the project's one [`percentile`], linear between order statistics); (0, 0)
+/// without any.
 ///
 /// ```
 /// use escapefield_eval::metrics::motion::median_p99;
 /// let v: Vec<f64> = (1..=100).map(f64::from).collect();
-/// assert_eq!(median_p99(&v), (50.5, 99.0));
+/// let (median, p99) = median_p99(&v);
+/// assert_eq!(median, 50.5);
+/// assert!((p99 - 99.01).abs() < 1e-9);
 /// ```
 pub fn median_p99(values: &[f64]) -> (f64, f64) {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return (0.0, 0.0);
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    match (percentile(&v, 50.0), percentile(&v, 99.0)) {
+        (Some(median), Some(p99)) => (median, p99),
+        _ => (0.0, 0.0),
     }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let median = if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    };
-    let rank = ((0.99 * n as f64).ceil() as usize).clamp(1, n);
-    (median, v[rank - 1])
 }
 
 #[cfg(test)]
