@@ -1,40 +1,59 @@
-//! Point-to-shape distances, for refusing an obstacle that holds the drone's start.
+//! A scenario shape as the project's one geometry kernel
+//! ([`escapefield_onboard::geometry`]) describes it, and the distance used
+//! to refuse an obstacle that holds the drone's start.
 
-use glam::{DVec2, DVec3};
+use escapefield_onboard::geometry::Geometry;
+use glam::DVec3;
 
 use crate::types::ShapeCfg;
 
-/// Distance from `p` to the solid `shape` at t = 0, m: 0 inside, else to the nearest surface point.
-pub(crate) fn distance_to_shape_m(shape: &ShapeCfg, p: DVec3) -> f64 {
-    match *shape {
-        ShapeCfg::Sphere { center, radius_m } => (p.distance(center) - radius_m).max(0.0),
-        ShapeCfg::Cylinder {
-            center,
-            radius_m,
-            length_m,
-            axis,
-        } => {
-            let d = p - center;
-            let along_m = d.dot(axis);
-            let radial_m = (d - along_m * axis).length();
-            DVec2::new(
-                (along_m.abs() - 0.5 * length_m).max(0.0),
-                (radial_m - radius_m).max(0.0),
-            )
-            .length()
-        }
-        ShapeCfg::Box {
-            center,
-            size_m,
-            yaw_deg,
-        } => {
-            let d = p - center;
-            let (s, c) = yaw_deg.to_radians().sin_cos();
-            // into the box frame: rotate by -yaw about z
-            let local = DVec3::new(c * d.x + s * d.y, -s * d.x + c * d.y, d.z);
-            (local.abs() - 0.5 * size_m).max(DVec3::ZERO).length()
+impl ShapeCfg {
+    /// The shape at t = 0 as the geometry kernel takes it: half sizes, the yaw
+    /// in rad, the cylinder's axis made unit (+z when it is zero). Lengths in m.
+    ///
+    /// ```
+    /// use escapefield_scenario::ShapeCfg;
+    /// use escapefield_onboard::geometry::Geometry;
+    /// use glam::DVec3;
+    /// let cfg = ShapeCfg::Cylinder { center: DVec3::ZERO, radius_m: 1.0, length_m: 4.0, axis: 2.0 * DVec3::Y };
+    /// assert_eq!(
+    ///     cfg.geometry(),
+    ///     Geometry::Cylinder { center_m: DVec3::ZERO, axis: DVec3::Y, radius_m: 1.0, half_length_m: 2.0 },
+    /// );
+    /// ```
+    pub fn geometry(&self) -> Geometry {
+        match *self {
+            ShapeCfg::Sphere { center, radius_m } => Geometry::Sphere {
+                center_m: center,
+                radius_m,
+            },
+            ShapeCfg::Box {
+                center,
+                size_m,
+                yaw_deg,
+            } => Geometry::Box {
+                center_m: center,
+                half_extents_m: 0.5 * size_m,
+                yaw_rad: yaw_deg.to_radians(),
+            },
+            ShapeCfg::Cylinder {
+                center,
+                radius_m,
+                length_m,
+                axis,
+            } => Geometry::Cylinder {
+                center_m: center,
+                axis: axis.try_normalize().unwrap_or(DVec3::Z),
+                radius_m,
+                half_length_m: 0.5 * length_m,
+            },
         }
     }
+}
+
+/// Distance from `p` to the solid `shape` at t = 0, m: 0 inside, else to the nearest surface point.
+pub(crate) fn distance_to_shape_m(shape: &ShapeCfg, p: DVec3) -> f64 {
+    shape.geometry().distance(p).max(0.0)
 }
 
 #[cfg(test)]

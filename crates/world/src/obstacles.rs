@@ -7,20 +7,18 @@
 
 mod fan;
 mod motion;
-mod solid;
 mod sweep;
 
 pub use fan::RayFan;
 
 use escapefield_onboard::geometry::Geometry;
-use escapefield_scenario::{ObstacleCfg, Scenario, ShapeCfg};
+use escapefield_scenario::{ObstacleCfg, Scenario};
 use glam::DVec3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode, BvhWorkspace};
 use parry3d_f64::query::Ray;
 
 use motion::Motion;
-use solid::Solid;
 
 /// An obstacle's shape and size (its pose is [`WorldObstacle::center_m`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,7 +65,7 @@ pub struct WorldObstacle {
 #[derive(Clone)]
 pub struct World {
     obstacles: Vec<WorldObstacle>,
-    solids: Vec<Solid>,
+    geometries: Vec<Geometry>,
     motions: Vec<Motion>,
     moving: Vec<usize>,
     bvh: Bvh,
@@ -93,27 +91,27 @@ impl World {
     /// A world of these obstacles (possibly none), at t = 0.
     pub fn from_obstacles(obstacles: &[ObstacleCfg]) -> World {
         let mut world_obstacles = Vec::with_capacity(obstacles.len());
-        let mut solids = Vec::with_capacity(obstacles.len());
+        let mut geometries = Vec::with_capacity(obstacles.len());
         let mut motions = Vec::with_capacity(obstacles.len());
         for cfg in obstacles {
-            let (shape, solid) = shape_and_solid(&cfg.shape);
+            let geometry = cfg.shape.geometry();
             let motion = Motion::from_cfg(&cfg.motion, cfg.shape.center());
             world_obstacles.push(WorldObstacle {
-                shape,
-                center_m: solid.center_m(),
+                shape: shape_of(&geometry),
+                center_m: geometry.center(),
                 vel_mps: DVec3::ZERO,
                 moving: motion.is_moving(),
             });
-            solids.push(solid);
+            geometries.push(geometry);
             motions.push(motion);
         }
         let moving = (0..motions.len())
             .filter(|&i| motions[i].state_at(0.0).is_some())
             .collect();
-        let aabbs: Vec<Aabb> = solids.iter().map(Solid::aabb).collect();
+        let aabbs: Vec<Aabb> = geometries.iter().map(parry_aabb).collect();
         let mut world = World {
             obstacles: world_obstacles,
-            solids,
+            geometries,
             motions,
             moving,
             bvh: Bvh::from_leaves(BvhBuildStrategy::Binned, &aabbs),
@@ -132,12 +130,12 @@ impl World {
         }
         for &i in &self.moving {
             if let Some((center_m, vel_mps)) = self.motions[i].state_at(t_s) {
-                self.solids[i].set_center(center_m);
+                self.geometries[i] = self.geometries[i].moved_to(center_m);
                 self.obstacles[i].center_m = center_m;
                 self.obstacles[i].vel_mps = vel_mps;
                 // Leaf indices are obstacle indices; fewer than 2^32 obstacles.
                 self.bvh
-                    .insert_or_update_partially(self.solids[i].aabb(), i as u32, 0.0);
+                    .insert_or_update_partially(parry_aabb(&self.geometries[i]), i as u32, 0.0);
             }
         }
         self.bvh.refit(&mut self.workspace);
@@ -171,39 +169,17 @@ impl World {
     /// Exact geometry of obstacle `i` now, as the on-board code describes it.
     /// Panics if `i >= len()`.
     pub fn geometry(&self, i: usize) -> Geometry {
-        let center_m = self.obstacles[i].center_m;
-        match self.obstacles[i].shape {
-            Shape::Sphere { radius_m } => Geometry::Sphere { center_m, radius_m },
-            Shape::Box {
-                half_extents_m,
-                yaw_rad,
-            } => Geometry::Box {
-                center_m,
-                half_extents_m,
-                yaw_rad,
-            },
-            Shape::Cylinder {
-                radius_m,
-                half_length_m,
-                axis,
-            } => Geometry::Cylinder {
-                center_m,
-                axis,
-                radius_m,
-                half_length_m,
-            },
-        }
+        self.geometries[i]
     }
 
     /// World-axis-aligned bounding box of obstacle `i` now: (min, max) corners, m.
     pub fn bounds(&self, i: usize) -> (DVec3, DVec3) {
-        let aabb = self.solids[i].aabb();
-        (aabb.mins, aabb.maxs)
+        self.geometries[i].aabb()
     }
 
     /// Radius of a sphere about obstacle `i`'s centre that contains it, m.
     pub fn bounding_radius_m(&self, i: usize) -> f64 {
-        self.solids[i].bounding_radius_m()
+        self.geometries[i].bounding_radius_m()
     }
 
     /// Nearest obstacle hit by the ray from `origin_m` along the unit vector
@@ -211,10 +187,10 @@ impl World {
     /// inside an obstacle) and index. The ground is not an obstacle.
     pub fn cast_ray(&self, origin_m: DVec3, dir: DVec3, max_range_m: f64) -> Option<(f64, usize)> {
         let ray = Ray::new(origin_m, dir);
-        let solids = &self.solids;
+        let geometries = &self.geometries;
         self.bvh
             .cast_ray(&ray, max_range_m, |leaf, best_m| {
-                solids[leaf as usize].cast_ray(origin_m, dir, best_m)
+                geometries[leaf as usize].cast_ray(origin_m, dir, best_m)
             })
             .map(|(leaf, t_m)| (t_m, leaf as usize))
     }
@@ -228,19 +204,19 @@ impl World {
         dir: DVec3,
         max_range_m: f64,
     ) -> Option<f64> {
-        self.solids[i].cast_ray(origin_m, dir, max_range_m)
+        self.geometries[i].cast_ray(origin_m, dir, max_range_m)
     }
 
     /// The smallest clearance of a sphere of `radius_m` at `p_m` over all
     /// obstacles (surface distance minus radius, m; negative when they overlap,
     /// by the penetration depth) and which obstacle; `None` without obstacles.
     pub fn clearance(&self, p_m: DVec3, radius_m: f64) -> Option<(f64, usize)> {
-        let solids = &self.solids;
+        let geometries = &self.geometries;
         self.bvh
             .find_best(
                 f64::INFINITY,
                 |node: &BvhNode, _| aabb_distance_lower_bound(node, p_m),
-                |leaf, _| Some(solids[leaf as usize].signed_distance_m(p_m)),
+                |leaf, _| Some(geometries[leaf as usize].distance(p_m)),
             )
             .map(|(leaf, d_m)| (d_m - radius_m, leaf as usize))
     }
@@ -248,19 +224,19 @@ impl World {
     /// Clearance of a sphere of `radius_m` at `p_m` to obstacle `i` (m,
     /// negative when they overlap).
     pub fn clearance_to(&self, i: usize, p_m: DVec3, radius_m: f64) -> f64 {
-        self.solids[i].signed_distance_m(p_m) - radius_m
+        self.geometries[i].distance(p_m) - radius_m
     }
 
     /// The point of obstacle `i`'s surface nearest to `p_m` (m), also when
     /// `p_m` is inside it.
     pub fn nearest_point(&self, i: usize, p_m: DVec3) -> DVec3 {
-        self.solids[i].proximity(p_m).surface_m
+        self.geometries[i].proximity(p_m).surface_m
     }
 
     /// Unit outward normal of obstacle `i`'s distance field at `p_m`: the
     /// direction from its nearest surface point to an outside `p_m`.
     pub fn normal(&self, i: usize, p_m: DVec3) -> DVec3 {
-        self.solids[i].proximity(p_m).normal
+        self.geometries[i].proximity(p_m).normal
     }
 
     /// First contact of a sphere of `radius_m` moving straight from `p0_m` to
@@ -273,7 +249,7 @@ impl World {
         let mut best: Option<(f64, usize)> = None;
         for leaf in self.bvh.intersect_aabb(&query) {
             let i = leaf as usize;
-            if let Some(frac) = sweep::first_contact(&self.solids[i], p0_m, p1_m, radius_m) {
+            if let Some(frac) = sweep::first_contact(&self.geometries[i], p0_m, p1_m, radius_m) {
                 if best.is_none_or(|(b, _)| frac < b) {
                     best = Some((frac, i));
                 }
@@ -284,7 +260,7 @@ impl World {
 
     /// Like [`World::sweep`] against obstacle `i` alone.
     pub fn sweep_to(&self, i: usize, p0_m: DVec3, p1_m: DVec3, radius_m: f64) -> Option<f64> {
-        sweep::first_contact(&self.solids[i], p0_m, p1_m, radius_m)
+        sweep::first_contact(&self.geometries[i], p0_m, p1_m, radius_m)
     }
 
     /// Indices of the obstacles whose bounding boxes come within `range_m` of
@@ -306,8 +282,8 @@ impl World {
                 .intersect_aabb(&query)
                 .map(|leaf| leaf as usize)
                 .filter(|&i| {
-                    let aabb = self.solids[i].aabb();
-                    (p_m.clamp(aabb.mins, aabb.maxs) - p_m).length() <= range_m
+                    let (lo_m, hi_m) = self.geometries[i].aabb();
+                    (p_m.clamp(lo_m, hi_m) - p_m).length() <= range_m
                 }),
         );
         out.sort_unstable();
@@ -327,58 +303,33 @@ fn aabb_distance_lower_bound(node: &BvhNode, p_m: DVec3) -> f64 {
     }
 }
 
-/// The public shape description and the query-ready solid of a scenario shape.
-fn shape_and_solid(cfg: &ShapeCfg) -> (Shape, Solid) {
-    match *cfg {
-        ShapeCfg::Sphere { center, radius_m } => (
-            Shape::Sphere { radius_m },
-            Solid::Sphere {
-                center_m: center,
-                radius_m,
-            },
-        ),
-        ShapeCfg::Box {
-            center,
-            size_m,
-            yaw_deg,
-        } => {
-            let yaw_rad = yaw_deg.to_radians();
-            let half_extents_m = 0.5 * size_m;
-            let (sin_yaw, cos_yaw) = yaw_rad.sin_cos();
-            (
-                Shape::Box {
-                    half_extents_m,
-                    yaw_rad,
-                },
-                Solid::Box {
-                    center_m: center,
-                    half_m: half_extents_m,
-                    cos_yaw,
-                    sin_yaw,
-                },
-            )
-        }
-        ShapeCfg::Cylinder {
-            center,
-            radius_m,
-            length_m,
+/// The BVH leaf box of a shape (its [`Geometry::aabb`]).
+fn parry_aabb(g: &Geometry) -> Aabb {
+    let (lo_m, hi_m) = g.aabb();
+    Aabb::new(lo_m, hi_m)
+}
+
+/// The public shape description (size and orientation, no pose) of a shape.
+fn shape_of(g: &Geometry) -> Shape {
+    match *g {
+        Geometry::Sphere { radius_m, .. } => Shape::Sphere { radius_m },
+        Geometry::Box {
+            half_extents_m,
+            yaw_rad,
+            ..
+        } => Shape::Box {
+            half_extents_m,
+            yaw_rad,
+        },
+        Geometry::Cylinder {
             axis,
-        } => {
-            let axis = axis.try_normalize().unwrap_or(DVec3::Z);
-            let half_length_m = 0.5 * length_m;
-            (
-                Shape::Cylinder {
-                    radius_m,
-                    half_length_m,
-                    axis,
-                },
-                Solid::Cylinder {
-                    center_m: center,
-                    axis,
-                    radius_m,
-                    half_length_m,
-                },
-            )
-        }
+            radius_m,
+            half_length_m,
+            ..
+        } => Shape::Cylinder {
+            radius_m,
+            half_length_m,
+            axis,
+        },
     }
 }

@@ -3,9 +3,9 @@
 //! ray casts precomputed, and each ray is first tested against their
 //! bounding spheres.
 
+use escapefield_onboard::geometry::SeenFrom;
 use glam::DVec3;
 
-use super::solid::SeenFrom;
 use super::World;
 
 /// One obstacle of a fan.
@@ -113,20 +113,20 @@ impl World {
         self.near_into(origin_m, fan.max_range_m, &mut near);
         fan.items.clear();
         fan.items.extend(near.iter().map(|&index| {
-            let solid = &self.solids[index];
-            let rel_center_m = solid.center_m() - origin_m;
-            let radius = solid.bounding_radius_m();
+            let g = &self.geometries[index];
+            let rel_center_m = g.center() - origin_m;
+            let radius = g.bounding_radius_m();
             let (radius_sq_m2, dist_sq_m2) = (radius * radius, rel_center_m.length_squared());
-            let aabb = solid.aabb();
+            let (lo_m, hi_m) = g.aabb();
             FanItem {
                 index,
                 rel_center_m,
                 radius_sq_m2,
                 dist_sq_m2,
                 inside_bound: dist_sq_m2 <= radius_sq_m2,
-                rel_min_m: aabb.mins - origin_m,
-                rel_max_m: aabb.maxs - origin_m,
-                seen: solid.seen_from(origin_m),
+                rel_min_m: lo_m - origin_m,
+                rel_max_m: hi_m - origin_m,
+                seen: g.seen_from(origin_m),
             }
         }));
         fan.near = near;

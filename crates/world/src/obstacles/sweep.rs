@@ -1,4 +1,4 @@
-//! First contact of a moving sphere with a convex solid.
+//! First contact of a moving sphere with a convex shape.
 //!
 //! Along the segment p(s) = p0 + s u (unit u, 0 <= s <= L) the distance to a
 //! convex solid is a convex, continuously differentiable function outside it.
@@ -7,9 +7,8 @@
 //! whatever the step length; where the slope turns non-negative before
 //! contact, the sphere misses.
 
+use escapefield_onboard::geometry::Geometry;
 use glam::DVec3;
-
-use super::solid::Solid;
 
 /// Contact tolerance on the gap between sphere and surface, m.
 const CONTACT_TOL_M: f64 = 1e-9;
@@ -17,9 +16,14 @@ const CONTACT_TOL_M: f64 = 1e-9;
 const MAX_ITERATIONS: usize = 100;
 
 /// Fraction in [0, 1] of the way from `p0_m` to `p1_m` at which a sphere of
-/// `radius_m` first touches `solid`; 0 if it touches at the start.
-pub(crate) fn first_contact(solid: &Solid, p0_m: DVec3, p1_m: DVec3, radius_m: f64) -> Option<f64> {
-    let start = solid.proximity(p0_m);
+/// `radius_m` first touches `shape`; 0 if it touches at the start.
+pub(crate) fn first_contact(
+    shape: &Geometry,
+    p0_m: DVec3,
+    p1_m: DVec3,
+    radius_m: f64,
+) -> Option<f64> {
+    let start = shape.proximity(p0_m);
     let mut gap_m = start.dist_m - radius_m;
     if gap_m <= CONTACT_TOL_M {
         return Some(0.0);
@@ -41,7 +45,7 @@ pub(crate) fn first_contact(solid: &Solid, p0_m: DVec3, p1_m: DVec3, radius_m: f
         if s_m > len_m {
             return None;
         }
-        let here = solid.proximity(p0_m + u * s_m);
+        let here = shape.proximity(p0_m + u * s_m);
         gap_m = here.dist_m - radius_m;
         normal = here.normal;
         if gap_m <= CONTACT_TOL_M {
