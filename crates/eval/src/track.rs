@@ -2,6 +2,7 @@
 //! the drone's track offset from it, split in the follow frame.
 
 use escapefield_onboard::follow::FollowFrame;
+use escapefield_onboard::geometry::closest_on_segment;
 use escapefield_sim::log::RunLog;
 use glam::DVec3;
 
@@ -106,15 +107,7 @@ impl FollowTrack {
         }
         let mut best = (f64::INFINITY, 0usize, 0.0f64, self.points_m[0]);
         for s in 0..n - 1 {
-            let a = self.points_m[s];
-            let d = self.points_m[s + 1] - a;
-            let len2 = d.length_squared();
-            let f = if len2 > 0.0 {
-                ((p_m - a).dot(d) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let q = a + d * f;
+            let (f, q) = closest_on_segment(p_m, self.points_m[s], self.points_m[s + 1]);
             let dist2 = (p_m - q).length_squared();
             if dist2 < best.0 {
                 best = (dist2, s, f, q);

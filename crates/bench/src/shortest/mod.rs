@@ -27,6 +27,7 @@
 mod grid;
 mod refine;
 
+use escapefield_onboard::geometry::closest_on_segment;
 use escapefield_world::World;
 use glam::{DVec2, DVec3};
 
@@ -130,15 +131,9 @@ fn polyline_nearest(points: &[DVec2], p: DVec2) -> (f64, DVec2) {
         return (p.distance(points[0]), points[0]);
     }
     for w in points.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let ab = b - a;
-        let len2 = ab.length_squared();
-        let t = if len2 > 0.0 {
-            ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let q = a + ab * t;
+        // The 2-D points lifted to z = 0: the same arithmetic, exactly.
+        let (_, q) = closest_on_segment(p.extend(0.0), w[0].extend(0.0), w[1].extend(0.0));
+        let q = q.truncate();
         let d = p.distance(q);
         if d < best.0 {
             best = (d, q);

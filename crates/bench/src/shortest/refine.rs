@@ -2,6 +2,7 @@
 //! subdivision and shrinking (taut-string), and the repair of a path found
 //! with an optimistic inflation.
 
+use escapefield_onboard::geometry::closest_on_segment;
 use glam::DVec3;
 
 use super::PathQuery;
@@ -74,14 +75,7 @@ fn shrink(q: &PathQuery<'_>, path: &mut [DVec3]) {
         let before = path_length_m(path);
         for i in 1..n - 1 {
             let (a, b, p) = (path[i - 1], path[i + 1], path[i]);
-            let ab = b - a;
-            let len2 = ab.length_squared();
-            let t = if len2 > 0.0 {
-                ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let target = a + ab * t;
+            let (_, target) = closest_on_segment(p, a, b);
             let step = target - p;
             if step.length() < 1e-7 {
                 continue;

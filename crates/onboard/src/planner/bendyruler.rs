@@ -51,6 +51,7 @@ use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
+use crate::geometry::closest_on_segment;
 use crate::perception::{ObstacleShape, TrackedObstacle};
 
 /// The constants of `bendyruler` (the scenario's `[planner.bendyruler]` table).
@@ -119,14 +120,7 @@ fn wrap_pi(a: f64) -> f64 {
 
 /// Distance from `p` to the segment `a`-`b`, m.
 fn point_segment_m(p: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + ab * t)
+    p.distance(closest_on_segment(p, a, b).1)
 }
 
 /// The smallest distance from the segment `a`-`b` to one obstacle's surface, m:
