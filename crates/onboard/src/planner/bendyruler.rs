@@ -46,10 +46,12 @@ use glam::{DVec2, DVec3};
 use serde::Deserialize;
 
 use super::attraction::{attraction, AttractionGains, Gates};
-use super::registry::PlannerContext;
+use super::context::PlannerContext;
+use super::kind::PlannerKind;
 use super::relative::RelativeState;
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
+use crate::geometry::closest_on_segment;
 use crate::perception::{ObstacleShape, TrackedObstacle};
 
 /// The constants of `bendyruler` (the scenario's `[planner.bendyruler]` table).
@@ -118,14 +120,7 @@ fn wrap_pi(a: f64) -> f64 {
 
 /// Distance from `p` to the segment `a`-`b`, m.
 fn point_segment_m(p: DVec3, a: DVec3, b: DVec3) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    let t = if len2 > 0.0 {
-        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + ab * t)
+    p.distance(closest_on_segment(p, a, b).1)
 }
 
 /// The smallest distance from the segment `a`-`b` to one obstacle's surface, m:
@@ -373,9 +368,7 @@ pub struct BendyRulerLaw {
 }
 
 impl Law for BendyRulerLaw {
-    fn name(&self) -> &'static str {
-        "bendyruler"
-    }
+    const KIND: PlannerKind = PlannerKind::BendyRuler;
 
     fn reset(&mut self) {
         self.state = BendyState::default();
