@@ -38,7 +38,7 @@ enum Command {
         out: PathBuf,
     },
     /// Benchmark the planners over seeded scenario families; writes summary.json and summary.md.
-    Bench(escapefield_bench::BenchArgs),
+    Bench(commands::bench::BenchArgs),
     /// Fly the on-board planner against a PX4 or ArduPilot autopilot over MAVLink
     /// (the companion-computer program).
     Fly(commands::fly::FlyArgs),
@@ -88,7 +88,7 @@ fn run() -> Result<()> {
         } => run_scenario(&scenario, &planner, out.as_deref()),
         Command::Paper { out } => paper(&out),
         Command::Bench(args) => {
-            let report = escapefield_bench::run_bench(&args)?;
+            let report = escapefield_bench::run_bench(&(&args).into())?;
             println!("{}", report.text());
             Ok(())
         }

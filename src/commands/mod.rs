@@ -1,4 +1,5 @@
-//! The subcommands that talk MAVLink, each with its clap arguments.
+//! The subcommands with clap arguments of their own.
 
+pub mod bench;
 pub mod fly;
 pub mod sim;

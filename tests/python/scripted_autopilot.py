@@ -66,8 +66,11 @@ while time.time() - t0 < 12.0:
         last["ring"] = now
     if now - last["gme"] >= 0.3:
         lat, lon = geodetic(40.0, 0.0)  # the GME stands 40 m east
+        # From the GME's tracker (system 2): fly takes the GME from its configured system only.
+        m.mav.srcSystem = 2
         m.mav.follow_target_send(boot_ms, 1, lat, lon, ORIGIN[2], [0, 0, 0], [0, 0, 0], [0, 0, 0, 0],
                                  [0, 0, 0], [0, 0, 0], 0)
+        m.mav.srcSystem = 1
         last["gme"] = now
     if takeover_wall is None and mode == OFFBOARD and len(setpoints) > 0 and now > 7.0:
         mode = POSCTL  # a pilot takes over

@@ -25,4 +25,4 @@ pub mod shortest;
 pub mod stats;
 pub mod summary;
 
-pub use runner::{run_bench, BenchArgs, BenchError, BenchReport};
+pub use runner::{run_bench, BenchError, BenchOptions, BenchReport};

@@ -23,38 +23,30 @@ use crate::exclusion::optimum_lag;
 use crate::generate::{fmt_speed, generate, BenchScene, Family, GenError};
 use crate::summary::{markdown, summarize, RunInfo, SummaryRow};
 
-/// The arguments of `escapefield bench`.
-#[derive(Debug, Clone, PartialEq, clap::Args)]
-pub struct BenchArgs {
+/// The settings of `escapefield bench` (the binary's command line fills them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchOptions {
     /// Scenario family: forest, walls, pairs, intruders, routes, mixed, or all.
-    #[arg(long, default_value = "all")]
     pub family: String,
     /// Seeds per family (seeds FIRST_SEED .. FIRST_SEED + N - 1).
-    #[arg(long, default_value_t = 20)]
     pub seeds: u64,
     /// The first seed.
-    #[arg(long, default_value_t = 0)]
     pub first_seed: u64,
     /// Planners, comma-separated (default: every planner but `follow`).
-    #[arg(long, value_delimiter = ',')]
     pub planners: Option<Vec<String>>,
     /// GME speeds (for `routes`, the top of the speed profile), m/s, comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![5.0, 10.0, 15.0, 20.0])]
     pub speeds: Vec<f64>,
     /// Output folder.
-    #[arg(long, default_value = "out/bench")]
     pub out: PathBuf,
     /// Worker threads (default: one per core).
-    #[arg(long)]
     pub jobs: Option<usize>,
     /// No progress bar.
-    #[arg(long)]
     pub quiet: bool,
 }
 
-impl Default for BenchArgs {
+impl Default for BenchOptions {
     fn default() -> Self {
-        BenchArgs {
+        BenchOptions {
             family: "all".to_string(),
             seeds: 20,
             first_seed: 0,
@@ -67,7 +59,7 @@ impl Default for BenchArgs {
     }
 }
 
-impl BenchArgs {
+impl BenchOptions {
     /// The families asked for.
     pub fn families(&self) -> Result<Vec<Family>, BenchError> {
         if self.family == "all" {
@@ -284,7 +276,7 @@ pub fn machine_description() -> String {
 /// Runs the benchmark of `args` and writes `summary.json`, `summary.md`,
 /// `runs.csv`, `failures.json`, `failures/*.toml`, the figures
 /// `success_vs_speed`, `clearance` and `examples/<family>` into `args.out`.
-pub fn run_bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
+pub fn run_bench(args: &BenchOptions) -> Result<BenchReport, BenchError> {
     let families = args.families()?;
     let planners = args.planner_kinds()?;
     if args.seeds == 0 || args.speeds.is_empty() || planners.is_empty() {
@@ -315,7 +307,7 @@ pub fn run_bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
 }
 
 fn run_in_pool(
-    args: &BenchArgs,
+    args: &BenchOptions,
     families: &[Family],
     planners: &[PlannerKind],
     threads: usize,
@@ -546,7 +538,7 @@ fn write_runs_csv(path: &Path, records: &[RunRecord]) -> Result<(), BenchError> 
 /// `examples/<family>.svg|png`: the first seed of each family at 10 m/s (or
 /// the first speed asked), with the path of `escape` (or the first planner).
 fn write_examples(
-    args: &BenchArgs,
+    args: &BenchOptions,
     scenes: &[BenchScene],
     families: &[Family],
     planners: &[PlannerKind],

@@ -3,7 +3,7 @@
 use escapefield_bench::evaluate::{Outcome, RunRecord};
 use escapefield_bench::stats::StepHistogram;
 use escapefield_bench::summary::{row_of, summarize};
-use escapefield_bench::{run_bench, BenchArgs};
+use escapefield_bench::{run_bench, BenchOptions};
 use escapefield_eval::compute_metrics;
 use escapefield_onboard::planner::PlannerKind;
 
@@ -119,7 +119,7 @@ fn summarize_makes_one_row_per_planner_family_and_speed() {
 fn run_bench_writes_the_summary_and_replayable_failures() {
     let out = std::env::temp_dir().join(format!("escapefield-bench-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let args = BenchArgs {
+    let args = BenchOptions {
         family: "intruders".into(),
         seeds: 2,
         planners: Some(vec!["escape".into(), "follow".into()]),
@@ -127,7 +127,7 @@ fn run_bench_writes_the_summary_and_replayable_failures() {
         out: out.clone(),
         jobs: Some(2),
         quiet: true,
-        ..BenchArgs::default()
+        ..BenchOptions::default()
     };
     let report = run_bench(&args).unwrap();
     assert_eq!(report.records.len(), 4);

@@ -58,7 +58,7 @@ pub struct VehicleLimits {
 }
 
 impl Default for VehicleLimits {
-    /// The defaults of the scenario file (see `../shared/spec/interfaces.md`).
+    /// The defaults of the scenario file (see `docs/interfaces.md`).
     fn default() -> Self {
         VehicleLimits {
             radius_m: 0.3,

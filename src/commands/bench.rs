@@ -1,0 +1,49 @@
+//! `escapefield bench`: the command line of the benchmark.
+
+use std::path::PathBuf;
+
+use escapefield_bench::BenchOptions;
+
+/// The arguments of `escapefield bench`.
+#[derive(Debug, Clone, PartialEq, clap::Args)]
+pub struct BenchArgs {
+    /// Scenario family: forest, walls, pairs, intruders, routes, mixed, or all.
+    #[arg(long, default_value = "all")]
+    pub family: String,
+    /// Seeds per family (seeds FIRST_SEED .. FIRST_SEED + N - 1).
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 0)]
+    pub first_seed: u64,
+    /// Planners, comma-separated (default: every planner but `follow`).
+    #[arg(long, value_delimiter = ',')]
+    pub planners: Option<Vec<String>>,
+    /// GME speeds (for `routes`, the top of the speed profile), m/s, comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![5.0, 10.0, 15.0, 20.0])]
+    pub speeds: Vec<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl From<&BenchArgs> for BenchOptions {
+    fn from(args: &BenchArgs) -> Self {
+        BenchOptions {
+            family: args.family.clone(),
+            seeds: args.seeds,
+            first_seed: args.first_seed,
+            planners: args.planners.clone(),
+            speeds: args.speeds.clone(),
+            out: args.out.clone(),
+            jobs: args.jobs,
+            quiet: args.quiet,
+        }
+    }
+}
