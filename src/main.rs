@@ -36,6 +36,10 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
+        /// Fly the scenario files of this folder instead of the built-in
+        /// copies of the repository's `scenarios/paper/`.
+        #[arg(long, value_name = "DIR")]
+        scenarios: Option<PathBuf>,
     },
     /// Benchmark the planners over seeded scenario families; writes summary.json and summary.md.
     Bench(commands::bench::BenchArgs),
@@ -86,7 +90,7 @@ fn run() -> Result<()> {
             planner,
             out,
         } => run_scenario(&scenario, &planner, out.as_deref()),
-        Command::Paper { out } => paper(&out),
+        Command::Paper { out, scenarios } => paper(&out, scenarios),
         Command::Bench(args) => {
             let report = escapefield_bench::run_bench(&(&args).into())?;
             println!("{}", report.text());
@@ -103,9 +107,16 @@ fn run() -> Result<()> {
     }
 }
 
-fn paper(out: &Path) -> Result<()> {
-    let report = escapefield_report::run_paper(out, true)
-        .with_context(|| format!("reproducing the paper into {}", out.display()))?;
+fn paper(out: &Path, scenarios: Option<PathBuf>) -> Result<()> {
+    let report = escapefield_report::run_paper_with(&escapefield_report::PaperOptions {
+        out_dir: out.to_path_buf(),
+        scenarios_dir: scenarios.map_or(
+            escapefield_report::ScenarioSource::BuiltIn,
+            escapefield_report::ScenarioSource::Dir,
+        ),
+        progress: true,
+    })
+    .with_context(|| format!("reproducing the paper into {}", out.display()))?;
     println!("{}", report.summary_text());
     Ok(())
 }

@@ -214,3 +214,22 @@ fn the_same_scenario_and_seed_run_twice_give_identical_trajectory_csv() {
         "trajectory.csv differs between two runs"
     );
 }
+
+#[test]
+fn paper_runs_from_any_directory_with_its_built_in_scenarios() {
+    // An installed binary, called from a folder with no `scenarios/` in it.
+    let dir = tmp_dir("paper-anywhere");
+    let out = bin()
+        .current_dir(&dir)
+        .args(["paper", "--out", "report"])
+        .output()
+        .expect("run paper");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.join("report/report.html").is_file());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("claims reproduced"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -22,16 +22,18 @@ use escapefield_report::claims::{
 use escapefield_report::experiments::{
     ExperimentId, RunSpec, Variant, COMPARISON_FILE, EXP1_FILE, EXP2_FILES, EXP3_FILE,
 };
-use escapefield_report::runs::{fly, PaperRun};
+use escapefield_report::runs::{fly, PaperRun, ScenarioSource};
 use escapefield_scenario::SensorKind;
 
 /// The accepted clearance of every paper scenario, m.
 const D0_M: f64 = 1.0;
 
-fn scenarios_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join("paper")
+fn scenarios_dir() -> ScenarioSource {
+    ScenarioSource::Dir(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("scenarios")
+            .join("paper"),
+    )
 }
 
 /// Flies one paper scenario with the escape planner and checks it uses the lidar and d0 = 1 m.

@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod base64;
+mod builtin;
 pub mod claims;
 pub mod doc;
 pub mod error;
@@ -27,36 +28,22 @@ pub mod runs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+pub use builtin::builtin_scenario;
 pub use claims::{evaluate_claims, Claim, ClaimScope};
 pub use error::ReportError;
 pub use experiments::{paper_runs, ExperimentId, RunSpec, Variant};
-pub use runs::{PaperRun, Runs};
+pub use runs::{PaperRun, Runs, ScenarioSource};
 
 use error::io_err;
 use figures::FigureSet;
-
-/// The folder of the paper's scenario files: `scenarios/paper` under the
-/// working directory if it is there, else the one of this source tree.
-pub fn default_scenarios_dir() -> PathBuf {
-    let local = PathBuf::from("scenarios").join("paper");
-    if local.is_dir() {
-        local
-    } else {
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("..")
-            .join("..")
-            .join("scenarios")
-            .join("paper")
-    }
-}
 
 /// What `escapefield paper` does.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaperOptions {
     /// Where the report goes (`report.html`, `report.md`, `figures/`, `runs/`).
     pub out_dir: PathBuf,
-    /// Where the scenario files are.
-    pub scenarios_dir: PathBuf,
+    /// Where the scenario files come from (the built-in copies by default).
+    pub scenarios_dir: ScenarioSource,
     /// Show progress bars on the terminal.
     pub progress: bool,
 }
@@ -111,11 +98,11 @@ impl PaperReport {
     }
 }
 
-/// Runs the reproduction with the default scenario folder and writes the report to `out_dir`.
+/// Runs the reproduction with the built-in scenario files and writes the report to `out_dir`.
 pub fn run_paper(out_dir: &Path, progress: bool) -> Result<PaperReport, ReportError> {
     run_paper_with(&PaperOptions {
         out_dir: out_dir.to_path_buf(),
-        scenarios_dir: default_scenarios_dir(),
+        scenarios_dir: ScenarioSource::BuiltIn,
         progress,
     })
 }

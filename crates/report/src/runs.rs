@@ -33,17 +33,42 @@ impl PaperRun {
     }
 }
 
-/// Loads a run's scenario: `scenarios_dir/<file>.toml` with its variant applied.
-pub fn load_scenario(spec: &RunSpec, scenarios_dir: &Path) -> Result<Scenario, ReportError> {
-    let path = scenarios_dir.join(format!("{}.toml", spec.file));
-    let scenario = escapefield_scenario::load(&path)?;
+/// Where the paper's scenario files come from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ScenarioSource {
+    /// The copies built into the program (`scenarios/paper/` at build time).
+    BuiltIn,
+    /// `<dir>/<file>.toml`.
+    Dir(std::path::PathBuf),
+}
+
+/// Loads a run's scenario from `source` with its variant applied.
+pub fn load_scenario(spec: &RunSpec, source: &ScenarioSource) -> Result<Scenario, ReportError> {
+    let scenario = match source {
+        ScenarioSource::Dir(dir) => {
+            escapefield_scenario::load(&dir.join(format!("{}.toml", spec.file)))?
+        }
+        ScenarioSource::BuiltIn => {
+            let name = format!("scenarios/paper/{}.toml (built in)", spec.file);
+            let text = crate::builtin_scenario(spec.file).ok_or_else(|| {
+                ReportError::Scenario(escapefield_scenario::ScenarioError {
+                    file: name.clone(),
+                    line: 1,
+                    column: 1,
+                    key: String::new(),
+                    message: "no such built-in scenario".into(),
+                })
+            })?;
+            escapefield_scenario::parse_str(text, &name)?
+        }
+    };
     Ok(spec.variant.apply(scenario))
 }
 
 /// Flies one run; writes its outputs to `runs_dir/<file>[-still]/<planner>/` when given.
 pub fn fly(
     spec: &RunSpec,
-    scenarios_dir: &Path,
+    scenarios_dir: &ScenarioSource,
     runs_dir: Option<&Path>,
 ) -> Result<PaperRun, ReportError> {
     let scenario = load_scenario(spec, scenarios_dir)?;
@@ -82,7 +107,7 @@ pub(crate) fn progress_bar(len: usize, show: bool, what: &str) -> ProgressBar {
 /// Flies every run in parallel, in the order given; the first error stops the batch.
 pub fn fly_all(
     specs: &[RunSpec],
-    scenarios_dir: &Path,
+    scenarios_dir: &ScenarioSource,
     runs_dir: Option<&Path>,
     progress: bool,
 ) -> Result<Vec<PaperRun>, ReportError> {

@@ -3,10 +3,27 @@
 
 use std::path::PathBuf;
 
-use escapefield_report::{paper_runs, run_paper_with, ExperimentId, PaperOptions};
+use escapefield_report::{
+    builtin_scenario, paper_runs, run_paper_with, ExperimentId, PaperOptions, ScenarioSource,
+};
 
-fn scenarios_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper")
+fn scenarios_dir() -> ScenarioSource {
+    ScenarioSource::Dir(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper"))
+}
+
+#[test]
+fn the_built_in_paper_scenarios_are_the_files_of_scenarios_paper() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper");
+    for spec in paper_runs() {
+        let on_disk = std::fs::read_to_string(dir.join(format!("{}.toml", spec.file)))
+            .expect("scenario file");
+        assert_eq!(
+            builtin_scenario(spec.file),
+            Some(on_disk.as_str()),
+            "{}",
+            spec.file
+        );
+    }
 }
 
 #[test]
