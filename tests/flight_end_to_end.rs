@@ -116,6 +116,10 @@ fn exp1_over_udp_matches_run() {
             "1",
             "--points-per-second",
             "0",
+            // The scenario's own 25 m/s, as `run` flies it (PX4's default
+            // 12 m/s is the other test's).
+            "--mpc-xy-vel-max",
+            "25",
         ],
         "[obstacle_3d]\nazimuth_step_deg = 1.0\nelevation_deg = [-45.0, 45.0]\nelevation_step_deg = 3.0\n[failsafe]\nlink_lost_s = 1.0\n",
     );

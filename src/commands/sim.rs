@@ -26,6 +26,10 @@ pub struct SimArgs {
     /// long OFFBOARD falls back to Hold.
     #[arg(long, default_value_t = 1.0, value_name = "S")]
     pub of_loss_s: f64,
+    /// PX4's `MPC_XY_VEL_MAX`, m/s: offboard velocity setpoints are clamped
+    /// at it horizontally, as PX4 does (its default 12).
+    #[arg(long = "mpc-xy-vel-max", default_value_t = 12.0, value_name = "MPS")]
+    pub xy_vel_max_mps: f64,
     /// System id of the autopilot.
     #[arg(long, default_value_t = 1, value_name = "ID")]
     pub system_id: u8,
@@ -71,6 +75,7 @@ pub fn run(args: &SimArgs) -> Result<()> {
         mavlink: args.mavlink.clone(),
         speed_factor: args.speed_factor,
         of_loss_s: args.of_loss_s,
+        xy_vel_max_mps: args.xy_vel_max_mps,
         system_id: args.system_id,
         gme_system_id: args.gme_system_id,
         state_rate_hz: args.state_rate_hz,

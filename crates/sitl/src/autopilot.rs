@@ -7,8 +7,8 @@
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavModeFlag, MavResult, PositionTargetTypemask, COMMAND_ACK_DATA,
-    SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MavCmd, MavFrame, MavMessage, MavModeFlag, MavParamType, MavResult, PositionTargetTypemask,
+    COMMAND_ACK_DATA, PARAM_VALUE_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use escapefield_mavlink::frames::{ned_to_enu, yaw_ned_to_enu};
@@ -122,7 +122,20 @@ pub struct Autopilot {
     pub counters: AutopilotCounters,
     /// Whether the mode or arming changed since the caller last looked (send a HEARTBEAT).
     pub changed: bool,
+    /// Its parameters that limit offboard setpoints, PX4 names and units:
+    /// `MPC_XY_VEL_MAX` (m/s; PX4's default 12), `MPC_Z_VEL_MAX_UP`,
+    /// `MPC_Z_VEL_MAX_DN` (m/s), `MPC_ACC_HOR` (m/s^2), `MPC_TILTMAX_AIR` (deg).
+    pub params: Vec<(&'static str, f32)>,
 }
+
+/// PX4's defaults of the parameters the autopilot answers PARAM_REQUEST_READ with.
+pub const PX4_DEFAULT_PARAMS: [(&str, f32); 5] = [
+    ("MPC_XY_VEL_MAX", 12.0),
+    ("MPC_Z_VEL_MAX_UP", 3.0),
+    ("MPC_Z_VEL_MAX_DN", 1.5),
+    ("MPC_ACC_HOR", 3.0),
+    ("MPC_TILTMAX_AIR", 45.0),
+];
 
 fn ack(command: MavCmd, result: MavResult, to_sys: u8, to_comp: u8) -> MavMessage {
     MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
@@ -150,7 +163,50 @@ impl Autopilot {
             events: Vec::new(),
             counters: AutopilotCounters::default(),
             changed: false,
+            params: PX4_DEFAULT_PARAMS.to_vec(),
         }
+    }
+
+    /// The value of parameter `name`, if it has one.
+    pub fn param(&self, name: &str) -> Option<f32> {
+        self.params
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|&(_, v)| v)
+    }
+
+    /// PARAM_VALUE for a PARAM_REQUEST_READ of `name` (by id), `None` for a
+    /// parameter it does not have.
+    pub fn param_value(&self, name: &str) -> Option<MavMessage> {
+        let index = self.params.iter().position(|(n, _)| *n == name)?;
+        Some(MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+            param_value: self.params[index].1,
+            param_count: self.params.len() as u16,
+            param_index: index as u16,
+            param_id: name.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }))
+    }
+
+    /// A velocity clamped as PX4 clamps offboard setpoints: horizontal norm
+    /// at `MPC_XY_VEL_MAX`, up at `MPC_Z_VEL_MAX_UP`, down at `MPC_Z_VEL_MAX_DN`.
+    pub fn clamp_velocity(&self, v: DVec3) -> DVec3 {
+        let xy_max = self
+            .param("MPC_XY_VEL_MAX")
+            .map_or(f64::INFINITY, f64::from);
+        let up = self
+            .param("MPC_Z_VEL_MAX_UP")
+            .map_or(f64::INFINITY, f64::from);
+        let down = self
+            .param("MPC_Z_VEL_MAX_DN")
+            .map_or(f64::INFINITY, f64::from);
+        let h = v.truncate().length();
+        let k = if h > xy_max && h > 0.0 {
+            xy_max / h
+        } else {
+            1.0
+        };
+        DVec3::new(v.x * k, v.y * k, v.z.clamp(-down, up))
     }
 
     /// HEARTBEAT's base_mode.
@@ -409,7 +465,7 @@ impl Autopilot {
         finite.then_some(OffboardSetpoint {
             t_s,
             stamp_s: f64::from(m.time_boot_ms) * 1e-3,
-            vel_mps: vel,
+            vel_mps: vel.map(|v| self.clamp_velocity(v)),
             pos_m: pos,
             yaw_rad: yaw,
         })

@@ -4,6 +4,7 @@
 
 use std::time::{Duration, Instant};
 
+use escapefield_mavlink::frames::enu_to_ned;
 use escapefield_onboard::follow::follow_point;
 use escapefield_onboard::perception::LidarScan;
 use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
@@ -13,7 +14,8 @@ use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
 use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::{
-    MavAutopilot, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
+    MavAutopilot, MavFrame, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
+    POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use super::autopilot::{Autopilot, Mode, Request};
@@ -118,7 +120,13 @@ impl<'a> Face<'a> {
             },
             link,
             decoder: Decoder::new(),
-            ap: Autopilot::new(args.system_id, args.of_loss_s, start_m),
+            ap: {
+                let mut ap = Autopilot::new(args.system_id, args.of_loss_s, start_m);
+                if let Some(p) = ap.params.iter_mut().find(|(n, _)| *n == "MPC_XY_VEL_MAX") {
+                    p.1 = args.xy_vel_max_mps as f32;
+                }
+                ap
+            },
             sim,
             origin: LocalOrigin::new(LatLonAlt {
                 lat_deg: lat,
@@ -459,7 +467,35 @@ impl<'a> Face<'a> {
         let ours = |target: u8| target == 0 || target == self.args.system_id;
         let (ack, request) = match &f.msg {
             MavMessage::SET_POSITION_TARGET_LOCAL_NED(m) => {
-                self.ap.setpoint(m, t_s);
+                if self.ap.setpoint(m, t_s) {
+                    // PX4's feedback: the setpoint as it took it (clamped).
+                    if let Some(v) = self.ap.setpoint.and_then(|sp| sp.vel_mps) {
+                        let ned = enu_to_ned(v);
+                        self.push(&MavMessage::POSITION_TARGET_LOCAL_NED(
+                            POSITION_TARGET_LOCAL_NED_DATA {
+                                time_boot_ms: (t_s * 1000.0).round() as u32,
+                                vx: ned[0] as f32,
+                                vy: ned[1] as f32,
+                                vz: ned[2] as f32,
+                                type_mask: m.type_mask,
+                                coordinate_frame: MavFrame::MAV_FRAME_LOCAL_NED,
+                                ..POSITION_TARGET_LOCAL_NED_DATA::default()
+                            },
+                        ));
+                    }
+                }
+                return;
+            }
+            MavMessage::PARAM_REQUEST_READ(r) if ours(r.target_system) => {
+                let name = r
+                    .param_id
+                    .to_str()
+                    .unwrap_or("")
+                    .trim_end_matches('\0')
+                    .to_string();
+                if let Some(v) = self.ap.param_value(&name) {
+                    self.push(&v);
+                }
                 return;
             }
             MavMessage::COMMAND_LONG(m) if ours(m.target_system) => {

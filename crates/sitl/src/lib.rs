@@ -41,6 +41,9 @@ pub struct SimOptions {
     /// Offboard-loss time, s (PX4 COM_OF_LOSS_T): with no setpoint for this
     /// long OFFBOARD falls back to Hold.
     pub of_loss_s: f64,
+    /// PX4's `MPC_XY_VEL_MAX`, m/s: offboard velocity setpoints are clamped
+    /// at it horizontally (PX4's default 12), and it is what PARAM_REQUEST_READ answers.
+    pub xy_vel_max_mps: f64,
     /// System id of the autopilot.
     pub system_id: u8,
     /// System id of the GME's tracker, which sends its GLOBAL_POSITION_INT.
@@ -122,6 +125,7 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
     }
     for (name, v) in [
         ("--of-loss-s", args.of_loss_s),
+        ("--mpc-xy-vel-max", args.xy_vel_max_mps),
         ("--state-rate-hz", args.state_rate_hz),
         ("--wait-arm-s", args.wait_arm_s),
     ] {

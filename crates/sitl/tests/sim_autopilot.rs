@@ -208,3 +208,21 @@ fn arming_disarming_and_requests_answer_as_px4() {
     let _ = ap.velocity_command(6.0, DVec3::new(0.0, 0.0, 9.8), 0.0);
     assert_eq!(ap.mode, Mode::Hold);
 }
+
+#[test]
+fn offboard_velocity_setpoints_are_clamped_at_mpc_xy_vel_max_and_reported_as_a_parameter() {
+    let mut ap = Autopilot::new(1, 1.0, GROUND);
+    assert_eq!(ap.param("MPC_XY_VEL_MAX"), Some(12.0), "PX4's default");
+    let v = ap.clamp_velocity(DVec3::new(20.0, 15.0, 5.0));
+    assert!((v.truncate().length() - 12.0).abs() < 1e-9, "{v}");
+    assert!((v.z - 3.0).abs() < 1e-9, "MPC_Z_VEL_MAX_UP: {v}");
+    assert!(ap.clamp_velocity(DVec3::new(0.0, 0.0, -9.0)).z == -1.5);
+    let Some(MavMessage::PARAM_VALUE(p)) = ap.param_value("MPC_XY_VEL_MAX") else {
+        panic!("a PARAM_VALUE")
+    };
+    assert_eq!(p.param_value, 12.0);
+    assert!(ap.param_value("NO_SUCH_PARAM").is_none());
+    ap.params[0].1 = 25.0;
+    let v = ap.clamp_velocity(DVec3::new(20.0, 0.0, 0.0));
+    assert_eq!(v.x, 20.0);
+}
