@@ -82,7 +82,11 @@ pub struct PilotCounters {
     pub gme_rejected: u64,
     /// Range data with a non-finite time or origin.
     pub range_rejected: u64,
-    /// Steps given a vehicle state with a non-finite time, position or velocity.
+    /// Beams of accepted scans with a non-finite direction or a NaN or
+    /// negative range (used as no return; `+inf` is a no return, not counted).
+    pub beams_rejected: u64,
+    /// Steps at a non-finite time or given a vehicle state with a non-finite
+    /// time, position or velocity (answered as [`Pilot::step_without_state`]).
     pub state_rejected: u64,
 }
 
@@ -220,6 +224,11 @@ impl Pilot {
             self.counters.range_rejected += 1;
             return;
         }
+        self.counters.beams_rejected += scan
+            .beams
+            .iter()
+            .filter(|b| !b.dir_world.is_finite() || b.range_m.is_nan() || b.range_m < 0.0)
+            .count() as u64;
         self.perception.update_scan(scan, vehicle);
         self.range_seen(scan.t_s);
     }
@@ -266,14 +275,21 @@ impl Pilot {
     }
 
     /// One cycle at `t_s` with the vehicle's state: failsafes first, then
-    /// the planner.
+    /// the planner. A non-finite `t_s` or state is counted
+    /// ([`PilotCounters::state_rejected`]) and the step is one without state.
     pub fn step(&mut self, t_s: f64, vehicle: &VehicleState) -> PilotOutput {
         let gme = self.estimator.estimate(t_s);
         if self.stopped {
             return self.output_without_plan(PilotStatus::Stopped, gme);
         }
-        if !(vehicle.t_s.is_finite() && vehicle.pos_m.is_finite() && vehicle.vel_mps.is_finite()) {
+        if !(t_s.is_finite()
+            && vehicle.t_s.is_finite()
+            && vehicle.pos_m.is_finite()
+            && vehicle.vel_mps.is_finite())
+        {
+            // Nothing can be planned from it: as no state at all.
             self.counters.state_rejected += 1;
+            return self.step_without_state(t_s);
         }
         self.collect_obstacles(t_s);
         let fs = self.cfg.failsafe;
