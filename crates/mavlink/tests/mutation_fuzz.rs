@@ -21,28 +21,66 @@ use rand_chacha::ChaCha8Rng;
 /// A case taking longer than this is a hang.
 const CASE_LIMIT: Duration = Duration::from_secs(10);
 
-/// Runs `cases` in a worker thread, each bounded by [`CASE_LIMIT`]; a panic
-/// or a hang fails the test naming the case.
-fn bounded<T: Send + 'static>(name: &str, cases: Vec<T>, describe: fn(&T) -> String, run: fn(&T)) {
+/// How many cases: `ESCAPEFIELD_MUTATION_CASES` when set (a long run on a
+/// machine without the nightly toolchain), else `default`.
+fn case_count(default: usize) -> usize {
+    std::env::var("ESCAPEFIELD_MUTATION_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+/// The generator's seed: `default` mixed with `ESCAPEFIELD_MUTATION_SEED`
+/// when set (another run explores other mutations).
+fn rng(default: u64) -> ChaCha8Rng {
+    let extra: u64 = std::env::var("ESCAPEFIELD_MUTATION_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    ChaCha8Rng::seed_from_u64(default ^ extra.rotate_left(17))
+}
+
+/// What the worker reports of a case.
+enum Report {
+    /// Case `i` starts; what it is.
+    Start(usize, String),
+    /// Case `i` ended, without a panic or with one.
+    Done(usize, bool),
+}
+
+/// Runs `n` cases made by `make` in a worker thread, each bounded by
+/// [`CASE_LIMIT`]; a panic or a hang fails the test naming the case.
+fn bounded<T: 'static>(
+    name: &str,
+    n: usize,
+    mut make: impl FnMut(usize) -> T + Send + 'static,
+    describe: fn(&T) -> String,
+    run: fn(&T),
+) {
     let (tx, rx) = mpsc::channel();
-    let descriptions: Vec<String> = cases.iter().map(describe).collect();
-    let n = cases.len();
     let worker = std::thread::spawn(move || {
-        for (i, case) in cases.iter().enumerate() {
-            let ok = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(case))).is_ok();
-            if tx.send((i, ok)).is_err() {
+        for i in 0..n {
+            let case = make(i);
+            if tx.send(Report::Start(i, describe(&case))).is_err() {
+                return;
+            }
+            let ok = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&case))).is_ok();
+            if tx.send(Report::Done(i, ok)).is_err() {
                 return;
             }
         }
     });
-    for expected in 0..n {
+    let mut current = String::new();
+    let mut done = 0;
+    while done < n {
         match rx.recv_timeout(CASE_LIMIT) {
-            Ok((i, true)) => assert_eq!(i, expected),
-            Ok((i, false)) => panic!("{name}: case {i} panicked: {}", descriptions[i]),
-            Err(_) => panic!(
-                "{name}: case {expected} took over {CASE_LIMIT:?}: {}",
-                descriptions[expected]
-            ),
+            Ok(Report::Start(i, d)) => {
+                assert_eq!(i, done, "cases run in order");
+                current = d;
+            }
+            Ok(Report::Done(_, true)) => done += 1,
+            Ok(Report::Done(i, false)) => panic!("{name}: case {i} panicked: {current}"),
+            Err(_) => panic!("{name}: case {done} took over {CASE_LIMIT:?}: {current}"),
         }
     }
     let _ = worker.join();
@@ -148,13 +186,11 @@ fn mutate_frames(frames: &[Vec<u8>], rng: &mut ChaCha8Rng) -> (String, Vec<u8>) 
 #[test]
 fn mutated_frames_never_panic_or_hang_and_decode_to_finite_inputs() {
     let frames = flight_frames();
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0012_0007);
-    let cases: Vec<(String, Vec<u8>)> = (0..3000)
-        .map(|_| mutate_frames(&frames, &mut rng))
-        .collect();
+    let mut rng = rng(0x0012_0007);
     bounded(
         "frames",
-        cases,
+        case_count(3000),
+        move |_| mutate_frames(&frames, &mut rng),
         |(d, _)| d.clone(),
         |(_, bytes)| {
             fuzz_support::run_input(bytes);
@@ -167,23 +203,22 @@ fn every_frame_with_a_garbage_number_and_a_valid_checksum_is_handled() {
     // Each frame of the flight, each number slot, each pattern: the
     // checksum is right, so the garbage reaches the message decoders.
     let frames = flight_frames();
-    let mut cases = Vec::new();
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    for (i, f) in frames.iter().enumerate().take(30) {
-        for _ in 0..40 {
-            let mut g = f.clone();
+    let n = frames.len().min(30) * 40;
+    let mut rng = rng(7);
+    bounded(
+        "numbers",
+        n,
+        move |k| {
+            let i = k / 40;
+            let mut g = frames[i].clone();
             replace_number(&mut g, &mut rng);
             // the flight up to this frame, then the garbage frame, then the rest
             let mut bytes = vec![1, 0];
             bytes.extend(frames[..i].iter().flatten());
             bytes.extend(&g);
             bytes.extend(frames[i + 1..].iter().flatten());
-            cases.push((i, bytes));
-        }
-    }
-    bounded(
-        "numbers",
-        cases,
+            (i, bytes)
+        },
         |(i, b)| format!("frame {i}: {b:02x?}"),
         |(_, bytes)| {
             assert!(fuzz_support::run_input(bytes) > 0);
@@ -336,17 +371,16 @@ fn check_fly_config(text: &str) {
 #[test]
 fn mutated_fly_configs_never_panic_or_hang_and_every_refusal_names_a_line() {
     let seeds = fly_seeds();
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0f17);
-    let mut cases = Vec::new();
-    for k in 0..3000 {
-        let (_, text) = &seeds[k % seeds.len()];
-        let (_, other) = &seeds[(k / seeds.len()) % seeds.len()];
-        let (ops, t) = mutate_text(text, other, &mut rng);
-        cases.push((ops, t));
-    }
+    let mut rng = rng(0x0f17);
+    let texts = seeds.clone();
     bounded(
         "fly config",
-        cases,
+        case_count(3000),
+        move |k| {
+            let (_, text) = &texts[k % texts.len()];
+            let (_, other) = &texts[(k / texts.len()) % texts.len()];
+            mutate_text(text, other, &mut rng)
+        },
         |(ops, t)| format!("{ops}:\n{t}"),
         |(_, t)| check_fly_config(t),
     );

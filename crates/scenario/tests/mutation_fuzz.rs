@@ -18,6 +18,25 @@ use rand_chacha::ChaCha8Rng;
 /// A case taking longer than this is a hang.
 const CASE_LIMIT: Duration = Duration::from_secs(10);
 
+/// How many cases: `ESCAPEFIELD_MUTATION_CASES` when set (a long run on a
+/// machine without the nightly toolchain), else `default`.
+fn case_count(default: usize) -> usize {
+    std::env::var("ESCAPEFIELD_MUTATION_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+/// The generator's seed: `default` mixed with `ESCAPEFIELD_MUTATION_SEED`
+/// when set (another run explores other mutations).
+fn rng(default: u64) -> ChaCha8Rng {
+    let extra: u64 = std::env::var("ESCAPEFIELD_MUTATION_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    ChaCha8Rng::seed_from_u64(default ^ extra.rotate_left(17))
+}
+
 /// The repository's scenario files (`scenarios/**/*.toml`), with their text.
 fn seeds() -> Vec<(String, String)> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -195,40 +214,46 @@ fn check_not_utf8(bytes: &[u8]) {
     );
 }
 
+/// What the worker reports of a case.
+enum Report {
+    /// Case `i` starts; what it is.
+    Start(usize, String),
+    /// Case `i` ended, without a panic or with one.
+    Done(usize, bool),
+}
+
 #[test]
 fn mutated_scenarios_never_panic_or_hang_and_every_refusal_names_a_line() {
     let seeds = seeds();
-    let mut rng = ChaCha8Rng::seed_from_u64(0x0012_0007);
-    let cases: Vec<(String, Vec<u8>)> = (0..4000)
-        .map(|k| {
+    let mut rng = rng(0x0012_0007);
+    let n = case_count(4000);
+    let (tx, rx) = mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        for k in 0..n {
             let (name, text) = &seeds[k % seeds.len()];
             let (_, other) = &seeds[rng.random_range(0..seeds.len())];
             let (ops, bytes) = mutate(text, other, &mut rng);
-            (format!("{name}: {ops}"), bytes)
-        })
-        .collect();
-    let (tx, rx) = mpsc::channel();
-    let n = cases.len();
-    let descriptions: Vec<String> = cases
-        .iter()
-        .map(|(d, b)| format!("{d}:\n{}", String::from_utf8_lossy(b)))
-        .collect();
-    let worker = std::thread::spawn(move || {
-        for (i, (_, bytes)) in cases.iter().enumerate() {
-            let ok = std::panic::catch_unwind(|| check(bytes)).is_ok();
-            if tx.send((i, ok)).is_err() {
+            let d = format!("{name}: {ops}:\n{}", String::from_utf8_lossy(&bytes));
+            if tx.send(Report::Start(k, d)).is_err() {
+                return;
+            }
+            let ok = std::panic::catch_unwind(|| check(&bytes)).is_ok();
+            if tx.send(Report::Done(k, ok)).is_err() {
                 return;
             }
         }
     });
-    for expected in 0..n {
+    let mut current = String::new();
+    let mut done = 0;
+    while done < n {
         match rx.recv_timeout(CASE_LIMIT) {
-            Ok((i, true)) => assert_eq!(i, expected),
-            Ok((i, false)) => panic!("case {i} panicked: {}", descriptions[i]),
-            Err(_) => panic!(
-                "case {expected} took over {CASE_LIMIT:?}: {}",
-                descriptions[expected]
-            ),
+            Ok(Report::Start(i, d)) => {
+                assert_eq!(i, done, "cases run in order");
+                current = d;
+            }
+            Ok(Report::Done(_, true)) => done += 1,
+            Ok(Report::Done(i, false)) => panic!("case {i} panicked: {current}"),
+            Err(_) => panic!("case {done} took over {CASE_LIMIT:?}: {current}"),
         }
     }
     let _ = worker.join();
