@@ -27,8 +27,10 @@ const V1_HEADER: usize = 5;
 const SIGNATURE_LEN: usize = 13;
 /// The only incompatibility flag MAVLink 2 defines (signed frame).
 const INCOMPAT_SIGNED: u8 = 0x01;
-/// The decoder never holds more than this many undecoded bytes (a stream
-/// that produces no frame is dropped in chunks of this size).
+/// The decoder never holds more than this many undecoded bytes: longer
+/// input is decoded in pieces (a stream keeps at most one incomplete frame
+/// between them); a datagram longer than this, which UDP cannot carry, is
+/// cut and the rest counted as skipped.
 const MAX_BUFFER: usize = 64 * 1024;
 
 /// One decoded message with its sender.
@@ -103,14 +105,26 @@ impl Decoder {
     /// Otherwise (a byte stream: TCP, serial) an incomplete frame at the end
     /// is kept until more bytes come.
     pub fn decode(&mut self, bytes: &[u8], datagram: bool) -> Vec<Frame> {
-        if self.buf.len() + bytes.len() > MAX_BUFFER {
-            // Nothing decodable for a long stretch: drop what is held.
-            self.counters.skipped_bytes += self.buf.len() as u64;
-            self.buf.clear();
-        }
-        self.buf
-            .extend_from_slice(&bytes[..bytes.len().min(MAX_BUFFER)]);
         let mut frames = Vec::new();
+        let mut rest = bytes;
+        loop {
+            // What is held is at most one incomplete frame, so there is room.
+            let room = MAX_BUFFER.saturating_sub(self.buf.len()).max(1);
+            let (piece, tail) = rest.split_at(rest.len().min(room));
+            if datagram {
+                self.counters.skipped_bytes += tail.len() as u64;
+            }
+            self.decode_piece(piece, datagram, &mut frames);
+            if datagram || tail.is_empty() {
+                return frames;
+            }
+            rest = tail;
+        }
+    }
+
+    /// Decodes the held bytes and `bytes` into `frames`.
+    fn decode_piece(&mut self, bytes: &[u8], datagram: bool, frames: &mut Vec<Frame>) {
+        self.buf.extend_from_slice(bytes);
         let mut start = 0usize;
         while start < self.buf.len() {
             match self.attempt(start) {
@@ -134,7 +148,6 @@ impl Decoder {
         } else {
             self.buf.drain(..start);
         }
-        frames
     }
 
     fn attempt(&mut self, at: usize) -> Attempt {
