@@ -80,7 +80,12 @@ fn bounded<T: 'static>(
             }
             Ok(Report::Done(_, true)) => done += 1,
             Ok(Report::Done(i, false)) => panic!("{name}: case {i} panicked: {current}"),
-            Err(_) => panic!("{name}: case {done} took over {CASE_LIMIT:?}: {current}"),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                panic!("the worker died after case {done}: {current}")
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                panic!("{name}: case {done} took over {CASE_LIMIT:?}: {current}")
+            }
         }
     }
     let _ = worker.join();
@@ -111,7 +116,10 @@ fn flight_frames() -> Vec<Vec<u8>> {
 /// Overwrites a number in the payload of one MAVLink 2 frame and fixes its
 /// checksum, so that the garbage reaches the message decoders.
 fn replace_number(frame: &mut [u8], rng: &mut ChaCha8Rng) {
-    let len = usize::from(frame[1]);
+    let Some(&len) = frame.get(1) else {
+        return;
+    };
+    let len = usize::from(len);
     if len < 4 || frame.len() < 10 + len + 2 {
         return;
     }

@@ -253,7 +253,12 @@ fn mutated_scenarios_never_panic_or_hang_and_every_refusal_names_a_line() {
             }
             Ok(Report::Done(_, true)) => done += 1,
             Ok(Report::Done(i, false)) => panic!("case {i} panicked: {current}"),
-            Err(_) => panic!("case {done} took over {CASE_LIMIT:?}: {current}"),
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                panic!("the worker died after case {done}: {current}")
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {
+                panic!("case {done} took over {CASE_LIMIT:?}: {current}")
+            }
         }
     }
     let _ = worker.join();
