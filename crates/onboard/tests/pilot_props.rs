@@ -280,6 +280,7 @@ fn run(
                     range_m: *range_m,
                     origin_m: *origin_m,
                     dir_world: *dir_world,
+                    ground_z_m: 0.0,
                 };
                 if !(r.t_s.is_finite() && r.origin_m.is_finite()) {
                     expected.range_rejected += 1;

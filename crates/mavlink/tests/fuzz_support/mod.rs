@@ -339,7 +339,7 @@ impl Handler {
                         r.range_m == f64::INFINITY || (r.range_m.is_finite() && r.range_m >= 0.0)
                     );
                     if let Some(pose) = self.poses.latest() {
-                        let reading = vertical_reading(&r, &pose);
+                        let reading = vertical_reading(&r, &pose, 0.0);
                         assert!(reading.dir_world.is_finite() && reading.origin_m.is_finite());
                         self.pilot.push_vertical(reading);
                     }
