@@ -133,7 +133,11 @@ pub struct Pilot {
     stopped: bool,
     counters: PilotCounters,
     events: Vec<(f64, String)>,
-    obstacles: Vec<TrackedObstacle>,
+    /// Perception's obstacles and the vertical readings' points, when there
+    /// are fresh readings (else perception's own list is handed over as it
+    /// is: no copy of its point clouds each step).
+    combined: Vec<TrackedObstacle>,
+    use_combined: bool,
 }
 
 impl std::fmt::Debug for Pilot {
@@ -162,7 +166,8 @@ impl Pilot {
             stopped: false,
             counters: PilotCounters::default(),
             events: Vec::new(),
-            obstacles: Vec::new(),
+            combined: Vec::new(),
+            use_combined: false,
         }
     }
 
@@ -276,7 +281,11 @@ impl Pilot {
 
     /// The obstacles the last step handed to the planner.
     pub fn obstacles(&self) -> &[TrackedObstacle] {
-        &self.obstacles
+        if self.use_combined {
+            &self.combined
+        } else {
+            self.perception.obstacles()
+        }
     }
 
     /// One cycle at `t_s` with the vehicle's state: failsafes first, then
@@ -323,12 +332,18 @@ impl Pilot {
             },
             None => Directive::Follow,
         };
+        let obstacles = if self.use_combined {
+            &self.combined[..]
+        } else {
+            self.perception.obstacles()
+        };
+        let n_obstacles = obstacles.len();
         let plan = self.planner.plan_directed(
             &PlanInput {
                 t_s,
                 vehicle,
                 gme: &gme,
-                obstacles: &self.obstacles,
+                obstacles,
             },
             directive,
         );
@@ -338,7 +353,7 @@ impl Pilot {
             status: PilotStatus::of_plan(&plan),
             plan: Some(plan),
             gme,
-            obstacles: self.obstacles.len(),
+            obstacles: n_obstacles,
         }
     }
 
@@ -368,20 +383,25 @@ impl Pilot {
             status,
             plan: None,
             gme,
-            obstacles: self.obstacles.len(),
+            obstacles: self.obstacles().len(),
         }
     }
 
     /// Perception's obstacles and the fresh vertical readings' points.
     fn collect_obstacles(&mut self, t_s: f64) {
-        self.obstacles.clear();
-        self.obstacles
-            .extend_from_slice(self.perception.obstacles());
         let stale_s = self.cfg.failsafe.obstacle_stale_s;
-        for r in self.vertical.iter().flatten() {
-            if t_s - r.t_s <= stale_s {
-                self.obstacles.extend(r.obstacle());
-            }
+        let vertical: Vec<TrackedObstacle> = self
+            .vertical
+            .iter()
+            .flatten()
+            .filter(|r| t_s - r.t_s <= stale_s)
+            .filter_map(VerticalReading::obstacle)
+            .collect();
+        self.use_combined = !vertical.is_empty();
+        self.combined.clear();
+        if self.use_combined {
+            self.combined.extend_from_slice(self.perception.obstacles());
+            self.combined.extend(vertical);
         }
     }
 
