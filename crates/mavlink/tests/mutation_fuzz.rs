@@ -13,7 +13,7 @@ use std::sync::mpsc;
 use std::time::Duration;
 
 use escapefield_mavlink::codec::{Decoder, Encoder, Msg};
-use escapefield_mavlink::fly::config::{ConfigError, FlyConfig};
+use escapefield_mavlink::fly::config::FlyConfig;
 use mavlink::Message;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -348,34 +348,6 @@ fn mutate_text(text: &str, other: &str, rng: &mut ChaCha8Rng) -> (String, String
     (ops.join(", "), String::from_utf8_lossy(&b).into_owned())
 }
 
-fn check_fly_config(text: &str) {
-    match FlyConfig::parse_str(text, "fly.toml") {
-        Ok(c) => {
-            let grid = c.grid_3d();
-            assert!(
-                grid.azimuth_count() * grid.ring_count <= 1 << 20,
-                "{grid:?}"
-            );
-            let _ = c.pilot(c.planner);
-        }
-        Err(e) => {
-            let lines = text.split('\n').count();
-            let (line, column) = match &e {
-                ConfigError::Toml { line, column, .. }
-                | ConfigError::Value { line, column, .. } => (*line, *column),
-                ConfigError::Scenario(s) => (s.line, s.column),
-                ConfigError::Read { .. } => panic!("parse_str reads no file: {e}"),
-            };
-            assert!(line >= 1 && line <= lines, "line {line} of {lines}: {e}");
-            assert!(column >= 1, "{e}");
-            assert!(
-                e.to_string().starts_with(&format!("fly.toml:{line}:")),
-                "{e}"
-            );
-        }
-    }
-}
-
 #[test]
 fn mutated_fly_configs_never_panic_or_hang_and_every_refusal_names_a_line() {
     let seeds = fly_seeds();
@@ -390,7 +362,7 @@ fn mutated_fly_configs_never_panic_or_hang_and_every_refusal_names_a_line() {
             mutate_text(text, other, &mut rng)
         },
         |(ops, t)| format!("{ops}:\n{t}"),
-        |(_, t)| check_fly_config(t),
+        |(_, t)| fuzz_support::check_fly_config(t),
     );
     for (name, text) in &seeds {
         if let Err(e) = FlyConfig::parse_str(text, name) {

@@ -92,7 +92,7 @@ pub enum GmeSource {
 /// mapping, so the default is the arrival time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
-pub enum GmeTimestamps {
+pub enum SourceTimestamps {
     /// The message's own timestamp when it is plausible on the autopilot's
     /// clock (at most 10 s old and 0.5 s ahead), else the arrival time.
     Auto,
@@ -120,10 +120,10 @@ pub struct MavlinkSection {
     /// Which GME messages to use.
     pub gme_source: GmeSource,
     /// Which clock the GME fixes are on (default `arrival`).
-    pub gme_timestamps: GmeTimestamps,
+    pub gme_timestamps: SourceTimestamps,
     /// Which clock the range data (OBSTACLE_DISTANCE `time_usec`,
     /// DISTANCE_SENSOR `time_boot_ms`) are on (default `arrival`).
-    pub range_timestamps: GmeTimestamps,
+    pub range_timestamps: SourceTimestamps,
     /// Ask the autopilot for LOCAL_POSITION_NED and ATTITUDE at 50 Hz
     /// (MAV_CMD_SET_MESSAGE_INTERVAL) when it is found.
     pub request_rates: bool,
@@ -138,8 +138,8 @@ impl Default for MavlinkSection {
             autopilot_component_id: crate::modes::COMP_ID_AUTOPILOT,
             gme_system_id: 2,
             gme_source: GmeSource::Any,
-            gme_timestamps: GmeTimestamps::Arrival,
-            range_timestamps: GmeTimestamps::Arrival,
+            gme_timestamps: SourceTimestamps::Arrival,
+            range_timestamps: SourceTimestamps::Arrival,
             request_rates: true,
         }
     }

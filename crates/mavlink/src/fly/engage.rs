@@ -228,8 +228,8 @@ impl Fly<'_> {
         if !self.ap_limits.applied {
             missing.push("the autopilot's speed and acceleration limits (PARAM_VALUE)");
         }
-        let range_fresh = self.pilot.range_age_s(self.t()) <= self.failsafe.obstacle_stale_s;
-        if self.failsafe.require_range_data && !range_fresh {
+        let range_fresh = self.pilot.range_age_s(self.t()) <= self.failsafe().obstacle_stale_s;
+        if self.failsafe().require_range_data && !range_fresh {
             missing.push(
                 "range data (OBSTACLE_DISTANCE or OBSTACLE_DISTANCE_3D, fresher than failsafe.obstacle_stale_s; a vehicle without a range sensor: set failsafe.require_range_data = false, and nothing is avoided)",
             );
@@ -312,7 +312,7 @@ impl Fly<'_> {
             }
             Phase::Streaming { .. } => {
                 // A second of setpoints, counted from the first one sent.
-                let rate_hz = self.limits.control_rate_hz;
+                let rate_hz = self.limits().control_rate_hz;
                 let needed = (self.cfg.engage.stream_before_mode_s * rate_hz * 0.5)
                     .floor()
                     .max(1.0) as u64;
@@ -420,7 +420,7 @@ impl Fly<'_> {
                 } else if !ap.armed {
                     self.stop(StopReason::Disarmed);
                 } else if z
-                    >= self.limits.min_altitude_m
+                    >= self.limits().min_altitude_m
                         - escapefield_onboard::planner::CLIMB_DONE_WITHIN_M
                 {
                     self.event("takeoff done; engaged: the planner follows".into());
@@ -459,7 +459,7 @@ impl Fly<'_> {
     }
 
     pub(super) fn send_takeoff(&mut self) {
-        let alt = self.limits.min_altitude_m as f32;
+        let alt = self.limits().min_altitude_m as f32;
         self.command(
             MavCmd::MAV_CMD_NAV_TAKEOFF,
             [0.0, 0.0, 0.0, f32::NAN, 0.0, 0.0, alt],
@@ -467,7 +467,10 @@ impl Fly<'_> {
     }
 
     pub(super) fn start_takeoff(&mut self, now: f64) {
-        self.event(format!("taking off to {:.1} m", self.limits.min_altitude_m));
+        self.event(format!(
+            "taking off to {:.1} m",
+            self.limits().min_altitude_m
+        ));
         self.takeoff_z_m = self.state.map_or(0.0, |s| s.pos_m.z);
         self.send_takeoff();
         self.set_phase(Phase::TakingOff {

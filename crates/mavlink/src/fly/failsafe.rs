@@ -28,7 +28,7 @@ impl Fly<'_> {
             }
             return;
         };
-        if ap.last_heartbeat.elapsed().as_secs_f64() > self.failsafe.link_lost_s {
+        if ap.last_heartbeat.elapsed().as_secs_f64() > self.failsafe().link_lost_s {
             self.stop(StopReason::LinkLost);
             return;
         }
@@ -66,13 +66,13 @@ impl Fly<'_> {
         );
         let stale = self
             .state_wall
-            .is_none_or(|t| t.elapsed().as_secs_f64() > self.failsafe.state_stale_s);
+            .is_none_or(|t| t.elapsed().as_secs_f64() > self.failsafe().state_stale_s);
         if streaming && stale {
             if !self.state_lost {
                 self.state_lost = true;
                 self.event(format!(
                     "failsafe: no vehicle state (LOCAL_POSITION_NED) for {:.2} s: sending zero velocity",
-                    self.failsafe.state_stale_s
+                    self.failsafe().state_stale_s
                 ));
             }
             if self

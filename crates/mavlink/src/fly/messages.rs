@@ -284,10 +284,10 @@ impl Fly<'_> {
     pub(super) fn range_time(&mut self, stamp_s: Option<f64>) -> f64 {
         let now = self.t();
         let t = match (self.cfg.mavlink.range_timestamps, stamp_s) {
-            (GmeTimestamps::Arrival, _) | (_, None) => now,
-            (GmeTimestamps::Message, Some(t)) => t,
-            (GmeTimestamps::Auto, Some(t)) if (t - now).abs() <= 5.0 => t,
-            (GmeTimestamps::Auto, Some(_)) => now,
+            (SourceTimestamps::Arrival, _) | (_, None) => now,
+            (SourceTimestamps::Message, Some(t)) => t,
+            (SourceTimestamps::Auto, Some(t)) if (t - now).abs() <= 5.0 => t,
+            (SourceTimestamps::Auto, Some(_)) => now,
         };
         if t == now && stamp_s != Some(now) {
             self.counters.range_arrival_stamped += 1;
@@ -315,7 +315,7 @@ impl Fly<'_> {
         }
         if let Some((t_last, p_last)) = self.last_gme_fix {
             let dt = (now - t_last).max(0.0);
-            let fresh = dt <= self.failsafe.gme_stale_s;
+            let fresh = dt <= self.failsafe().gme_stale_s;
             let jump = (p - p_last).truncate().length();
             if fresh && jump > GME_MAX_SPEED_MPS * dt + GME_JUMP_SLACK_M {
                 self.counters.gme_rejected_implausible += 1;
@@ -325,10 +325,10 @@ impl Fly<'_> {
         self.last_gme_fix = Some((now, p));
         let plausible = fix.t_msg_s <= now + 0.5 && fix.t_msg_s >= now - 10.0;
         let t_s = match self.cfg.mavlink.gme_timestamps {
-            GmeTimestamps::Message => fix.t_msg_s,
-            GmeTimestamps::Arrival => now,
-            GmeTimestamps::Auto if plausible => fix.t_msg_s,
-            GmeTimestamps::Auto => now,
+            SourceTimestamps::Message => fix.t_msg_s,
+            SourceTimestamps::Arrival => now,
+            SourceTimestamps::Auto if plausible => fix.t_msg_s,
+            SourceTimestamps::Auto => now,
         };
         if t_s == now && fix.t_msg_s != now {
             self.counters.gme_arrival_stamped += 1;

@@ -47,7 +47,7 @@ use crate::inputs::{
 };
 use crate::link::{Link, LinkError};
 use crate::modes::{follow_mode, is_follow_mode, mode_name, px4_main_sub, Firmware};
-use config::{FlyConfig, GmeSource, GmeTimestamps};
+use config::{FlyConfig, GmeSource, SourceTimestamps};
 use engage::{Phase, StopReason};
 use log::{FlyCounters, FlyRow, FlySummary};
 
@@ -140,8 +140,6 @@ struct Fly<'a> {
     link: Link,
     decoder: Decoder,
     enc: Encoder,
-    limits: VehicleLimits,
-    failsafe: FailsafeConfig,
     pilot: Pilot,
     grid: Grid3d,
     ap: Option<Autopilot>,
@@ -226,9 +224,8 @@ impl<'a> Fly<'a> {
                 })?;
         }
         let pilot = cfg.pilot(planner_kind)?;
-        let limits = pilot.config().limits;
         let link = Link::open(&args.connect)?;
-        let period_s = 1.0 / limits.control_rate_hz.max(1e-3);
+        let period_s = 1.0 / pilot.config().limits.control_rate_hz.max(1e-3);
         Ok(Fly {
             cfg,
             arm_and_takeoff: args.arm_and_takeoff,
@@ -237,8 +234,6 @@ impl<'a> Fly<'a> {
             link,
             decoder: Decoder::new(),
             enc: Encoder::new(cfg.mavlink.system_id, cfg.mavlink.component_id),
-            limits,
-            failsafe: pilot.config().failsafe,
             pilot,
             grid: cfg.grid_3d(),
             ap: None,
@@ -282,6 +277,17 @@ impl<'a> Fly<'a> {
             planner_kind,
             ap_limits: params::AutopilotLimits::default(),
         })
+    }
+
+    /// The vehicle's limits the pilot flies with (the configuration's,
+    /// lowered to the autopilot's once known).
+    fn limits(&self) -> VehicleLimits {
+        self.pilot.config().limits
+    }
+
+    /// The failsafes' thresholds (the pilot's).
+    fn failsafe(&self) -> FailsafeConfig {
+        self.pilot.config().failsafe
     }
 
     fn t(&self) -> f64 {

@@ -166,10 +166,7 @@ impl Fly<'_> {
             }
         }
         match self.cfg.pilot_with_drone(self.planner_kind, drone) {
-            Ok(pilot) => {
-                self.limits = pilot.config().limits;
-                self.pilot = pilot;
-            }
+            Ok(pilot) => self.pilot = pilot,
             Err(e) => self.event(format!("warning: the autopilot's limits not applied: {e}")),
         }
     }

@@ -1,5 +1,6 @@
 //! Shared by the bounded mutation fuzz (`tests/mutation_fuzz.rs`) and the
-//! `cargo fuzz` target `mavlink` (`fuzz/fuzz_targets/mavlink.rs`): the seed
+//! `cargo fuzz` targets `mavlink` and `fly_config` (`fuzz/fuzz_targets/`):
+//! the checks of `fly`'s configuration ([`check_fly_config`]), the seed
 //! frames, made with the project's own [`Encoder`], and a handler that
 //! feeds decoded frames to the message decoders of
 //! [`escapefield_mavlink::inputs`] and to a pilot, as `fly` does, checking
@@ -8,6 +9,7 @@
 #![allow(dead_code)]
 
 use escapefield_mavlink::codec::{Decoder, Encoder, Frame, Msg};
+use escapefield_mavlink::fly::config::{ConfigError, FlyConfig};
 use escapefield_mavlink::frames::{euler_ned_frd, world_from_body, yaw_ned_to_enu};
 use escapefield_mavlink::geodetic::{LatLonAlt, LocalOrigin};
 use escapefield_mavlink::inputs::*;
@@ -418,4 +420,36 @@ pub fn run_input(data: &[u8]) -> u64 {
     }
     assert_eq!(decoder.counters().frames, decoded);
     decoded
+}
+
+/// `fly`'s configuration read from `text`: an accepted one gives a finite
+/// 3-D grid of at most 2^20 cells and builds a pilot for its planner; a
+/// refusal names the file and a line and column inside the text.
+pub fn check_fly_config(text: &str) {
+    match FlyConfig::parse_str(text, "fly.toml") {
+        Ok(c) => {
+            let grid = c.grid_3d();
+            assert!(grid.azimuth_step_rad.is_finite() && grid.azimuth_step_rad > 0.0);
+            assert!(
+                grid.azimuth_count() * grid.ring_count <= 1 << 20,
+                "{grid:?}"
+            );
+            let _ = c.pilot(c.planner);
+        }
+        Err(e) => {
+            let lines = text.split('\n').count();
+            let (line, column) = match &e {
+                ConfigError::Toml { line, column, .. }
+                | ConfigError::Value { line, column, .. } => (*line, *column),
+                ConfigError::Scenario(s) => (s.line, s.column),
+                ConfigError::Read { .. } => panic!("parse_str reads no file: {e}"),
+            };
+            assert!(line >= 1 && line <= lines, "line {line} of {lines}: {e}");
+            assert!(column >= 1, "{e}");
+            assert!(
+                e.to_string().starts_with(&format!("fly.toml:{line}:")),
+                "{e}"
+            );
+        }
+    }
 }

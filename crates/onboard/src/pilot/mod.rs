@@ -111,13 +111,6 @@ pub struct PilotOutput {
     pub obstacles: usize,
 }
 
-/// A failsafe in force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Failsafe {
-    GmeStale,
-    RangeStale,
-}
-
 /// The companion-computer task: see the module documentation.
 pub struct Pilot {
     cfg: PilotConfig,
@@ -127,17 +120,16 @@ pub struct Pilot {
     vertical: [Option<VerticalReading>; 2],
     last_range_s: Option<f64>,
     last_setpoint: Setpoint,
-    failsafe: Option<Failsafe>,
+    range_stale: bool,
     gme_stale: bool,
     reactivate: bool,
     stopped: bool,
     counters: PilotCounters,
     events: Vec<(f64, String)>,
-    /// Perception's obstacles and the vertical readings' points, when there
-    /// are fresh readings (else perception's own list is handed over as it
-    /// is: no copy of its point clouds each step).
+    /// Perception's obstacles and the fresh vertical readings' points; empty
+    /// when there are no fresh readings, and perception's own list is handed
+    /// over as it is (no copy of its point clouds each step).
     combined: Vec<TrackedObstacle>,
-    use_combined: bool,
 }
 
 impl std::fmt::Debug for Pilot {
@@ -160,14 +152,13 @@ impl Pilot {
             vertical: [None, None],
             last_range_s: None,
             last_setpoint: Setpoint::HOLD,
-            failsafe: None,
+            range_stale: false,
             gme_stale: false,
             reactivate: false,
             stopped: false,
             counters: PilotCounters::default(),
             events: Vec::new(),
             combined: Vec::new(),
-            use_combined: false,
         }
     }
 
@@ -281,10 +272,10 @@ impl Pilot {
 
     /// The obstacles the last step handed to the planner.
     pub fn obstacles(&self) -> &[TrackedObstacle] {
-        if self.use_combined {
-            &self.combined
-        } else {
+        if self.combined.is_empty() {
             self.perception.obstacles()
+        } else {
+            &self.combined
         }
     }
 
@@ -309,33 +300,30 @@ impl Pilot {
         let fs = self.cfg.failsafe;
         let range_age_s = self.range_age_s(t_s);
         let range_fresh = range_age_s <= fs.obstacle_stale_s || !fs.require_range_data;
-        let wanted = if !range_fresh {
-            Some(Failsafe::RangeStale)
-        } else if gme.stale || !gme.valid {
-            Some(Failsafe::GmeStale)
-        } else {
-            None
-        };
-        self.transition(t_s, wanted, range_age_s, &gme, vehicle);
+        let gme_stale = gme.stale || !gme.valid;
+        self.transition(t_s, !range_fresh, gme_stale, range_age_s, &gme, vehicle);
         if self.reactivate {
             self.reactivate = false;
             let last = self.last_setpoint;
             self.planner.activate(t_s, &last, vehicle);
         }
-        let directive = match wanted {
-            Some(Failsafe::RangeStale) => Directive::Brake {
+        // The brake before the hold: without range data nothing may move.
+        let directive = if !range_fresh {
+            Directive::Brake {
                 gain_per_s: fs.hold_gain_per_s,
-            },
-            Some(Failsafe::GmeStale) => Directive::HoldPosition {
+            }
+        } else if gme_stale {
+            Directive::HoldPosition {
                 gain_per_s: fs.hold_gain_per_s,
                 max_speed_mps: fs.hold_max_speed_mps,
-            },
-            None => Directive::Follow,
-        };
-        let obstacles = if self.use_combined {
-            &self.combined[..]
+            }
         } else {
+            Directive::Follow
+        };
+        let obstacles = if self.combined.is_empty() {
             self.perception.obstacles()
+        } else {
+            &self.combined[..]
         };
         let n_obstacles = obstacles.len();
         let plan = self.planner.plan_directed(
@@ -390,18 +378,17 @@ impl Pilot {
     /// Perception's obstacles and the fresh vertical readings' points.
     fn collect_obstacles(&mut self, t_s: f64) {
         let stale_s = self.cfg.failsafe.obstacle_stale_s;
-        let vertical: Vec<TrackedObstacle> = self
-            .vertical
-            .iter()
-            .flatten()
-            .filter(|r| t_s - r.t_s <= stale_s)
-            .filter_map(VerticalReading::obstacle)
-            .collect();
-        self.use_combined = !vertical.is_empty();
         self.combined.clear();
-        if self.use_combined {
-            self.combined.extend_from_slice(self.perception.obstacles());
-            self.combined.extend(vertical);
+        for r in self.vertical.iter().flatten() {
+            if t_s - r.t_s > stale_s {
+                continue;
+            }
+            if let Some(o) = r.obstacle() {
+                if self.combined.is_empty() {
+                    self.combined.extend_from_slice(self.perception.obstacles());
+                }
+                self.combined.push(o);
+            }
         }
     }
 
@@ -412,14 +399,14 @@ impl Pilot {
     fn transition(
         &mut self,
         t_s: f64,
-        wanted: Option<Failsafe>,
+        range_stale: bool,
+        gme_stale: bool,
         range_age_s: f64,
         gme: &GmeEstimate,
         vehicle: &VehicleState,
     ) {
         let fs = self.cfg.failsafe;
-        let range_stale = wanted == Some(Failsafe::RangeStale);
-        let was_range_stale = self.failsafe == Some(Failsafe::RangeStale);
+        let was_range_stale = self.range_stale;
         if range_stale && !was_range_stale {
             let age = if range_age_s.is_finite() {
                 format!("{range_age_s:.2} s old")
@@ -437,7 +424,6 @@ impl Pilot {
             self.events.push((t_s, "range data back: resuming".into()));
             self.reactivate = true;
         }
-        let gme_stale = gme.stale || !gme.valid;
         if gme_stale && !self.gme_stale {
             let age = if gme.valid {
                 format!("newest {:.2} s old", gme.age_s)
@@ -461,6 +447,6 @@ impl Pilot {
                 .push((t_s, "GME reports back: following".into()));
         }
         self.gme_stale = gme_stale;
-        self.failsafe = wanted;
+        self.range_stale = range_stale;
     }
 }

@@ -206,14 +206,10 @@ impl Supervisor {
         let hold = *self
             .stale_hold_m
             .get_or_insert(DVec3::new(pos.x, pos.y, pos.z.max(floor)));
-        let mut vel = (hold - pos) * finite_or_zero(gain_per_s);
-        let h = vel.truncate().length();
+        let vel = (hold - pos) * finite_or_zero(gain_per_s);
         let cap = finite_or_zero(max_speed_mps).max(0.0);
-        if h > cap && h > 0.0 {
-            vel.x *= cap / h;
-            vel.y *= cap / h;
-        }
-        hold_output(vel, Status::GmeStale)
+        let h = vel.truncate().clamp_length_max(cap);
+        hold_output(DVec3::new(h.x, h.y, vel.z), Status::GmeStale)
     }
 
     /// The range-data-stale brake: zero horizontal velocity at once (the
