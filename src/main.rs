@@ -59,6 +59,10 @@ enum Command {
     Fly(commands::fly::FlyArgs),
     /// Run a scenario with the simulator acting as a PX4-like autopilot on MAVLink.
     Sim(commands::sim::SimArgs),
+    /// Supply a scenario's world (GME, obstacles, the sensor's data,
+    /// collisions) around a vehicle flown by a real autopilot's own
+    /// simulator (PX4 SIH, ArduPilot SITL), over MAVLink.
+    World(commands::world::WorldArgs),
     /// List the planners.
     Planners,
 }
@@ -124,6 +128,7 @@ fn run() -> Result<()> {
         }
         Command::Fly(args) => commands::fly::run(&args),
         Command::Sim(args) => commands::sim::run(&args),
+        Command::World(args) => commands::world::run(&args),
         Command::Planners => {
             for kind in PlannerKind::ALL {
                 say!("{:<10} {}", kind.name(), kind.description());

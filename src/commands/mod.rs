@@ -3,3 +3,4 @@
 pub mod bench;
 pub mod fly;
 pub mod sim;
+pub mod world;

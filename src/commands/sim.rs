@@ -15,6 +15,15 @@ pub struct SimArgs {
     /// its offboard stream), `udpin:0.0.0.0:14550`, `tcpin:127.0.0.1:5760`.
     #[arg(long, value_name = "URL")]
     pub mavlink: String,
+    /// A second link, as PX4's ground-station instance beside its onboard
+    /// one: the same stream goes out on it and commands are taken from it
+    /// (e.g. for `escapefield world --mavlink`).
+    #[arg(long, value_name = "URL")]
+    pub gcs: Option<String>,
+    /// Only the vehicle, as PX4 SIH is: no obstacles, no range data, no GME
+    /// reports (`escapefield world` supplies them).
+    #[arg(long)]
+    pub vehicle_only: bool,
     /// Simulated seconds per wall-clock second (1 = real time).
     #[arg(long, default_value_t = 1.0, value_name = "X")]
     pub speed_factor: f64,
@@ -132,6 +141,8 @@ pub fn run(args: &SimArgs) -> Result<()> {
     let scenario = escapefield_scenario::load(&args.scenario)?;
     let options = SimOptions {
         mavlink: args.mavlink.clone(),
+        gcs: args.gcs.clone(),
+        vehicle_only: args.vehicle_only,
         speed_factor: args.speed_factor,
         of_loss_s: args.of_loss_s.unwrap_or(match args.firmware {
             FirmwareArg::Px4 => 1.0,

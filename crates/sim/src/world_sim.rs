@@ -87,6 +87,9 @@ pub struct Simulation {
     channel: ReportChannel,
     wind: Wind,
     vehicle: Box<dyn VehicleModel>,
+    /// The vehicle's state and yaw (rad) as an outside simulator gives
+    /// them ([`Simulation::step_external`]); then the model is not used.
+    external: Option<(RigidBodyState, f64)>,
     lidar: Option<Lidar>,
     scan_every: u64,
     moving: bool,
@@ -122,6 +125,7 @@ impl Simulation {
             scenario: scenario.clone(),
             world,
             vehicle,
+            external: None,
             lidar,
             moving,
             step: 0,
@@ -154,12 +158,14 @@ impl Simulation {
 
     /// The vehicle's true state.
     pub fn truth(&self) -> RigidBodyState {
-        self.vehicle.state()
+        self.external
+            .map_or_else(|| self.vehicle.state(), |(s, _)| s)
     }
 
     /// The vehicle's true yaw, rad.
     pub fn yaw_rad(&self) -> f64 {
-        self.vehicle.yaw_rad()
+        self.external
+            .map_or_else(|| self.vehicle.yaw_rad(), |(_, y)| y)
     }
 
     /// The GME's true state now.
@@ -190,7 +196,7 @@ impl Simulation {
     /// oracle sensor.
     pub fn preview_scan(&self) -> Option<LidarScan> {
         let t_s = self.t_s();
-        let truth = self.vehicle.state();
+        let truth = self.truth();
         self.lidar
             .clone()
             .map(|mut l| l.scan(&self.world, t_s, truth.pos_m, truth.world_from_body))
@@ -199,7 +205,7 @@ impl Simulation {
     /// A lidar scan from the drone's current pose, `None` for the oracle sensor.
     pub fn scan(&mut self) -> Option<LidarScan> {
         let t_s = self.t_s();
-        let truth = self.vehicle.state();
+        let truth = self.truth();
         let world = &self.world;
         self.lidar
             .as_mut()
@@ -210,7 +216,7 @@ impl Simulation {
     pub fn oracle(&self) -> Vec<ExactObstacle> {
         oracle_obstacles(
             &self.world,
-            self.vehicle.state().pos_m,
+            self.truth().pos_m,
             self.scenario.sensor.range_m,
         )
     }
@@ -246,14 +252,35 @@ impl Simulation {
         if self.stopped() {
             return None;
         }
+        let wind_mps = self.wind.sample(self.t_s());
+        let p0 = self.truth().pos_m;
+        self.vehicle.step(PHYSICS_DT_S, command, wind_mps);
+        self.after_step(p0, wind_mps)
+    }
+
+    /// One physics step in which the vehicle moved, by an outside simulator
+    /// (a real autopilot's), to `state` with yaw `yaw_rad` (rad, ENU): the
+    /// world moves on and the step is checked for collision as in
+    /// [`Simulation::step`]; the vehicle model is not used from then on and
+    /// the wind is the outside simulator's business. Returns the collision
+    /// if this step made the first one.
+    pub fn step_external(&mut self, state: RigidBodyState, yaw_rad: f64) -> Option<Collision> {
+        if self.stopped() {
+            return None;
+        }
+        let p0 = self.truth().pos_m;
+        self.external = Some((state, yaw_rad));
+        self.after_step(p0, DVec3::ZERO)
+    }
+
+    /// The bookkeeping after the vehicle moved from `p0` (m) under the wind
+    /// `wind_mps`: time, the world's motion, climb, clearance, collision.
+    fn after_step(&mut self, p0: DVec3, wind_mps: DVec3) -> Option<Collision> {
         let t_s = self.t_s();
         let radius_m = self.scenario.drone.radius_m;
-        let wind_mps = self.wind.sample(t_s);
-        let p0 = self.vehicle.state().pos_m;
-        self.vehicle.step(PHYSICS_DT_S, command, wind_mps);
         self.step += 1;
         let t1 = self.t_s();
-        if let Some(quantity) = non_finite(wind_mps, &self.vehicle.state()) {
+        if let Some(quantity) = non_finite(wind_mps, &self.truth()) {
             self.divergence = Some(Divergence {
                 t_s: t1,
                 quantity,
@@ -264,7 +291,7 @@ impl Simulation {
         if self.moving {
             self.world.set_time(t1);
         }
-        let p1 = self.vehicle.state().pos_m;
+        let p1 = self.truth().pos_m;
         if !self.climbed && p1.z >= self.scenario.drone.min_altitude_m - CLIMB_DONE_MARGIN_M {
             self.climbed = true;
         }

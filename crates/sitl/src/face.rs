@@ -19,10 +19,11 @@ use mavlink::dialects::ardupilotmega::{
 };
 
 use super::autopilot::{Autopilot, Mode, Request};
+use super::outbox::Outbox;
 use super::sensors::{self, Thinning};
 use super::telemetry;
 use super::{SimFaceError, SimOptions, SimOutcome};
-use escapefield_mavlink::codec::{Decoder, Encoder, Frame, Msg};
+use escapefield_mavlink::codec::{DecodeCounters, Decoder, Encoder, Frame, Msg};
 use escapefield_mavlink::geodetic::{LatLonAlt, LocalOrigin};
 use escapefield_mavlink::link::Link;
 use escapefield_mavlink::modes::{Firmware, COMP_ID_AUTOPILOT};
@@ -31,49 +32,17 @@ use escapefield_mavlink::modes::{Firmware, COMP_ID_AUTOPILOT};
 const LOCKSTEP_TIMEOUT: Duration = Duration::from_millis(500);
 /// Lockstep polls the link in slices of this length.
 const POLL_SLICE: Duration = Duration::from_micros(500);
-/// Frames are packed into datagrams of at most this many bytes.
-const DATAGRAM_BYTES: usize = 1400;
 /// With `--pilot-takeoff-m`: the boot time at which the pilot arms, s.
 const PILOT_TAKEOFF_AT_S: f64 = 1.0;
-
-/// Frames waiting to go out, flushed per step.
-struct Outbox {
-    ap: Encoder,
-    gme: Encoder,
-    buf: Vec<u8>,
-    frame: Vec<u8>,
-    datagram: bool,
-}
-
-impl Outbox {
-    fn push(&mut self, link: &mut Link, msg: &Msg, from_gme: bool) {
-        self.frame.clear();
-        if from_gme {
-            self.gme.encode_into(msg, &mut self.frame);
-        } else {
-            self.ap.encode_into(msg, &mut self.frame);
-        }
-        if self.buf.len() + self.frame.len() > DATAGRAM_BYTES || !self.datagram {
-            self.flush(link);
-        }
-        self.buf.extend_from_slice(&self.frame);
-    }
-
-    fn flush(&mut self, link: &mut Link) {
-        if !self.buf.is_empty() {
-            link.send(&self.buf);
-            self.buf.clear();
-        }
-    }
-}
 
 /// The simulated autopilot with its world, link and log.
 pub(super) struct Face<'a> {
     scenario: &'a Scenario,
     args: &'a SimOptions,
-    link: Link,
+    /// The links: the companion's first, then `--gcs`'s (each with its decoder).
+    links: Vec<Link>,
+    decoders: Vec<Decoder>,
     out: Outbox,
-    decoder: Decoder,
     sim: Simulation,
     ap: Autopilot,
     origin: LocalOrigin,
@@ -102,7 +71,7 @@ pub(super) struct Face<'a> {
 
 impl<'a> Face<'a> {
     /// The autopilot of `scenario` on the (open) `link`, landed and disarmed at boot time 0.
-    pub(super) fn new(scenario: &'a Scenario, args: &'a SimOptions, link: Link) -> Face<'a> {
+    pub(super) fn new(scenario: &'a Scenario, args: &'a SimOptions, links: Vec<Link>) -> Face<'a> {
         let [lat, lon, alt] = scenario.world.origin_lat_lon_alt;
         let sim = Simulation::new(scenario);
         let start_m = sim.truth().pos_m;
@@ -113,15 +82,13 @@ impl<'a> Face<'a> {
         Face {
             scenario,
             args,
-            out: Outbox {
-                ap: Encoder::new(args.system_id, COMP_ID_AUTOPILOT),
-                gme: Encoder::new(args.gme_system_id, COMP_ID_AUTOPILOT),
-                buf: Vec::with_capacity(DATAGRAM_BYTES),
-                frame: Vec::with_capacity(300),
-                datagram: link.is_datagram(),
-            },
-            link,
-            decoder: Decoder::new(),
+            out: Outbox::new(
+                Encoder::new(args.system_id, COMP_ID_AUTOPILOT),
+                Encoder::new(args.gme_system_id, COMP_ID_AUTOPILOT),
+                links.iter().all(Link::is_datagram),
+            ),
+            decoders: links.iter().map(|_| Decoder::new()).collect(),
+            links,
             ap: {
                 let mut ap = Autopilot::on(args.firmware, args.system_id, args.of_loss_s, start_m);
                 // The horizontal speed limit: PX4's in m/s, ArduCopter's in cm/s.
@@ -195,6 +162,21 @@ impl<'a> Face<'a> {
         )
     }
 
+    /// What the decoders of every link saw, added up.
+    fn decode_counters(&self) -> DecodeCounters {
+        let mut sum = DecodeCounters::default();
+        for d in &self.decoders {
+            let c = d.counters();
+            sum.frames += c.frames;
+            sum.bad_crc += c.bad_crc;
+            sum.truncated += c.truncated;
+            sum.unknown_id += c.unknown_id;
+            sum.bad_payload += c.bad_payload;
+            sum.skipped_bytes += c.skipped_bytes;
+        }
+        sum
+    }
+
     fn boot_s(&self) -> f64 {
         self.boot_step as f64 * PHYSICS_DT_S
     }
@@ -208,11 +190,11 @@ impl<'a> Face<'a> {
     }
 
     fn push(&mut self, msg: &Msg) {
-        self.out.push(&mut self.link, msg, false);
+        self.out.push(&mut self.links, msg, false);
     }
 
     fn push_gme(&mut self, msg: &Msg) {
-        self.out.push(&mut self.link, msg, true);
+        self.out.push(&mut self.links, msg, true);
     }
 
     fn heartbeat(&mut self) {
@@ -276,6 +258,7 @@ impl<'a> Face<'a> {
             }
         }
         let start_boot_s = self.start_step.unwrap_or(0) as f64 * PHYSICS_DT_S;
+        let decode = self.decode_counters();
         Ok(SimOutcome {
             log: RunLog {
                 scenario: self.scenario.clone(),
@@ -287,7 +270,7 @@ impl<'a> Face<'a> {
                 recording: None,
             },
             autopilot: self.ap.counters,
-            decode: self.decoder.counters(),
+            decode,
             events: self.events,
             start_boot_s,
             wall_s: self.wall0.elapsed().as_secs_f64(),
@@ -301,7 +284,9 @@ impl<'a> Face<'a> {
         let boot_us = (boot_s * 1e6).round() as u64;
         let truth = self.sim.truth();
         let yaw = self.sim.yaw_rad();
-        if let Some(start) = self.start_step {
+        if self.args.vehicle_only {
+            // Only the vehicle: its world is someone else's (`escapefield world`).
+        } else if let Some(start) = self.start_step {
             self.emit_world(start, boot_ms, boot_us);
         } else if self.boot_step.is_multiple_of(self.scan_every_before_start) {
             // A real autopilot forwards its range sensor from boot, before
@@ -339,7 +324,7 @@ impl<'a> Face<'a> {
         if b.is_multiple_of(steps_per(1.0)) || self.ap.changed {
             self.heartbeat();
         }
-        if b.is_multiple_of(steps_per(1.0)) {
+        if b.is_multiple_of(steps_per(1.0)) && !self.args.vehicle_only {
             self.push_gme(&telemetry::heartbeat(
                 MavType::MAV_TYPE_GROUND_ROVER,
                 MavAutopilot::MAV_AUTOPILOT_INVALID,
@@ -358,7 +343,7 @@ impl<'a> Face<'a> {
             self.push(&self.origin_message(boot_us));
             self.push(&self.home_message(boot_us));
         }
-        self.out.flush(&mut self.link);
+        self.out.flush(&mut self.links);
     }
 
     /// What is added to a true position to give it in the local frame, m:
@@ -477,28 +462,35 @@ impl<'a> Face<'a> {
             } else {
                 deadline.saturating_duration_since(now)
             };
-            let datagram = self.link.is_datagram();
-            let bytes = self.link.recv(timeout).to_vec();
-            if bytes.is_empty() {
+            let mut frames = Vec::new();
+            for (i, (link, decoder)) in self.links.iter_mut().zip(&mut self.decoders).enumerate() {
+                // The companion's link waits; the others are only polled.
+                let datagram = link.is_datagram();
+                let bytes = link.recv(if i == 0 { timeout } else { Duration::ZERO });
+                if !bytes.is_empty() {
+                    frames.extend(decoder.decode(bytes, datagram));
+                }
+            }
+            if frames.is_empty() {
                 if Instant::now() >= deadline && !waiting {
                     break;
                 }
                 continue;
             }
-            for f in self.decoder.decode(&bytes, datagram) {
-                self.handle(&f);
+            for f in &frames {
+                self.handle(f);
             }
             if self.ap.changed {
                 self.heartbeat();
             }
-            self.out.flush(&mut self.link);
+            self.out.flush(&mut self.links);
         }
         let drained: Vec<String> = self.ap.events.drain(..).collect();
         for e in drained {
             self.push(&telemetry::statustext(MavSeverity::MAV_SEVERITY_INFO, &e));
             self.event(e);
         }
-        self.out.flush(&mut self.link);
+        self.out.flush(&mut self.links);
         let waited = wait_started.elapsed();
         let planned = deadline.saturating_duration_since(wait_started);
         if self.args.lockstep && waited > planned + Duration::from_millis(1) {
@@ -645,7 +637,7 @@ impl<'a> Face<'a> {
                     MavSeverity::MAV_SEVERITY_EMERGENCY,
                     &e,
                 ));
-                self.out.flush(&mut self.link);
+                self.out.flush(&mut self.links);
                 self.event(e);
             }
             return false;

@@ -14,12 +14,18 @@
 //! reports (FOLLOW_TARGET, and GLOBAL_POSITION_INT from the GME's own system
 //! id). It runs in real time or `--speed-factor` times faster and logs the
 //! same [`RunLog`] as `escapefield run`, with empty force columns.
+//!
+//! [`surround`] is the other way round (`escapefield world`): a real
+//! autopilot's own simulator flies the vehicle, and the scenario's world
+//! (GME, obstacles, sensor, collisions) is supplied around it.
 
 #![warn(missing_docs)]
 
 pub mod autopilot;
 mod face;
+mod outbox;
 pub mod sensors;
+pub mod surround;
 pub mod telemetry;
 
 use escapefield_scenario::{Scenario, SensorKind};
@@ -37,6 +43,15 @@ pub struct SimOptions {
     /// The MAVLink link, e.g. `udpout:127.0.0.1:14540` (where PX4 SITL sends
     /// its offboard stream), `udpin:0.0.0.0:14550`, `tcpin:127.0.0.1:5760`.
     pub mavlink: String,
+    /// A second link, as PX4's ground-station instance beside its onboard
+    /// one (e.g. `udpout:127.0.0.1:14550`): the same stream goes out on it,
+    /// and commands are taken from it too. `escapefield world` reads the
+    /// vehicle's pose from it.
+    pub gcs: Option<String>,
+    /// Only the vehicle, as a real autopilot's own simulator (PX4 SIH) is:
+    /// the scenario's obstacles are left out, and no range data and no GME
+    /// reports are sent; `escapefield world` supplies them.
+    pub vehicle_only: bool,
     /// Simulated seconds per wall-clock second (1 = real time).
     pub speed_factor: f64,
     /// Offboard-loss time, s (PX4 COM_OF_LOSS_T): with no setpoint for this
@@ -108,6 +123,9 @@ pub enum SimFaceError {
     /// A setting is out of range.
     #[error("{0}")]
     Setting(String),
+    /// No autopilot of this system id was heard in time (`escapefield world`).
+    #[error("no autopilot of system {0} was heard within {1} s (wall clock); is it running, and is the link right?")]
+    NoAutopilot(u8, f64),
     /// Nobody armed the vehicle in time.
     #[error("no companion armed the vehicle within {0} s (wall clock); is `fly` running with --arm-and-takeoff, or a pilot arming it?")]
     NotArmed(f64),
@@ -132,7 +150,17 @@ pub struct SimOutcome {
 
 /// Runs `scenario` as a PX4-like (or ArduCopter-like) autopilot on the MAVLink link `args.mavlink`.
 pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, SimFaceError> {
-    if scenario.sensor.kind == SensorKind::Oracle {
+    let vehicle_only;
+    let scenario = if args.vehicle_only {
+        vehicle_only = Scenario {
+            obstacles: Vec::new(),
+            ..scenario.clone()
+        };
+        &vehicle_only
+    } else {
+        scenario
+    };
+    if scenario.sensor.kind == SensorKind::Oracle && !args.vehicle_only {
         return Err(SimFaceError::Oracle(scenario.name.clone()));
     }
     if !(args.speed_factor.is_finite() && args.speed_factor > 0.0) {
@@ -196,8 +224,11 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
             )));
         }
     }
-    let link = Link::open(&args.mavlink)?;
-    let face = face::Face::new(scenario, args, link);
+    let mut links = vec![Link::open(&args.mavlink)?];
+    if let Some(gcs) = &args.gcs {
+        links.push(Link::open(gcs)?);
+    }
+    let face = face::Face::new(scenario, args, links);
     if !args.quiet {
         eprintln!(
             "sim: scenario `{}` as a {} autopilot (system {}) on {} at {}x real time; the scenario starts when the vehicle is armed{}",
@@ -209,7 +240,11 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
             args.system_id,
             args.mavlink,
             args.speed_factor,
-            face.describe()
+            if args.vehicle_only {
+                "; only the vehicle: no obstacles, no range data, no GME reports".to_string()
+            } else {
+                face.describe()
+            }
         );
     }
     face.run()
