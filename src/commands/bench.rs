@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use escapefield_bench::faults::FaultProfile;
 use escapefield_bench::shard::Shard;
 use escapefield_bench::BenchOptions;
 
@@ -44,6 +45,17 @@ pub struct BenchArgs {
     /// true` in every scene; docs/method.md).
     #[arg(long)]
     pub shield: bool,
+    /// Fault profiles to fly every scene under, comma-separated: `nominal`,
+    /// `degraded`, `harsh` (defined in docs/benchmarks.md).
+    #[arg(long, value_delimiter = ',', default_value = "nominal", value_parser = parse_faults)]
+    pub faults: Vec<FaultProfile>,
+}
+
+/// One name of `--faults`.
+fn parse_faults(name: &str) -> Result<FaultProfile, String> {
+    FaultProfile::from_name(name.trim()).ok_or_else(|| {
+        format!("unknown fault profile `{name}`; the profiles are nominal, degraded, harsh")
+    })
 }
 
 /// The subcommands of `escapefield bench`.
@@ -78,6 +90,7 @@ impl From<&BenchArgs> for BenchOptions {
             quiet: args.quiet,
             shard: args.shard,
             shield: args.shield,
+            faults: args.faults.clone(),
         }
     }
 }

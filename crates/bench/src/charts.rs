@@ -87,7 +87,7 @@ where
         for (k, p) in planners.iter().enumerate() {
             let mut pts: Vec<(f64, f64)> = rows
                 .iter()
-                .filter(|r| r.family == *fam && r.planner == *p)
+                .filter(|r| r.family == *fam && r.label() == *p)
                 .filter_map(|r| r.success_rate.map(|s| (r.speed_mps, 100.0 * s)))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -131,7 +131,7 @@ where
             .map(|p| {
                 records
                     .iter()
-                    .filter(|r| r.family == *fam && r.planner == *p && !r.excluded)
+                    .filter(|r| r.family == *fam && r.label() == *p && !r.excluded)
                     .filter_map(|r| r.min_clearance_m)
                     .map(|c| c.clamp(-1.0, 6.0))
                     .collect()

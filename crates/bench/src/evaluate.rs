@@ -45,6 +45,9 @@ impl Outcome {
 pub struct RunRecord {
     /// The planner's name.
     pub planner: String,
+    /// The fault profile the run was flown under (`nominal`, `degraded`, `harsh`).
+    #[serde(default = "nominal")]
+    pub faults: String,
     /// The family's name.
     pub family: String,
     /// The seed.
@@ -61,6 +64,13 @@ pub struct RunRecord {
     pub collision_s: Option<f64>,
     /// What it hit (`obstacle N`, `ground`).
     pub collision_with: Option<String>,
+    /// What the collision is put down to ([`crate::faults::collision_cause`]).
+    #[serde(default)]
+    pub collision_cause: Option<String>,
+    /// Planner steps at which a failsafe should have acted (inside a
+    /// sensor or GME outage, past its threshold) and did not.
+    #[serde(default)]
+    pub failsafe_misses: u32,
     /// Length flown from the start after the climb to the end, m (successful runs).
     pub path_length_m: Option<f64>,
     /// That length less the optimum's, m (successful runs).
@@ -133,6 +143,29 @@ pub struct SceneFacts<'a> {
     pub encounters: u32,
     /// Whether the scene is reported apart.
     pub excluded: bool,
+    /// The fault profile's name.
+    pub faults: &'a str,
+}
+
+fn nominal() -> String {
+    "nominal".to_string()
+}
+
+impl RunRecord {
+    /// The planner with its fault profile, as the summary's rows and
+    /// figures name it: `escape`, or `escape@harsh` under faults.
+    pub fn label(&self) -> String {
+        label(&self.planner, &self.faults)
+    }
+}
+
+/// `planner`, or `planner@faults` for a profile other than `nominal`.
+pub fn label(planner: &str, faults: &str) -> String {
+    if faults == "nominal" {
+        planner.to_string()
+    } else {
+        format!("{planner}@{faults}")
+    }
 }
 
 /// Evaluates one run's log.
@@ -158,8 +191,10 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
     for r in &log.rows {
         steps.add(r.planner_step_us);
     }
+    let (failsafe_misses, _) = crate::faults::failsafe_misses(log);
     RunRecord {
         planner: m.planner.clone(),
+        faults: facts.faults.to_string(),
         family: facts.family.to_string(),
         seed: facts.seed,
         speed_mps: facts.speed_mps,
@@ -168,6 +203,8 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
         min_clearance_m: m.min_clearance_m,
         collision_s: m.first_collision_s,
         collision_with: m.collision_with.clone(),
+        collision_cause: crate::faults::collision_cause(log).map(str::to_string),
+        failsafe_misses,
         path_length_m,
         path_excess_m,
         path_excess_per_encounter_m: path_excess_m.map(|e| e / f64::from(facts.encounters.max(1))),

@@ -19,6 +19,7 @@ pub mod course;
 pub mod evaluate;
 pub mod examples;
 pub mod exclusion;
+pub mod faults;
 pub mod generate;
 pub mod runner;
 pub mod shard;

@@ -20,6 +20,7 @@ use crate::charts::{self, ChartError};
 use crate::evaluate::{evaluate, Outcome, RunRecord, SceneFacts};
 use crate::examples;
 use crate::exclusion::optimum_lag;
+use crate::faults::FaultProfile;
 use crate::generate::{fmt_speed, generate, BenchScene, Family, GenError};
 use crate::shard::{write_part, Shard};
 use crate::summary::{markdown, summarize, RunInfo, SummaryRow};
@@ -49,6 +50,8 @@ pub struct BenchOptions {
     /// Fly every planner under the braking guarantee (`[shield] enabled =
     /// true` in every scene; `--shield`).
     pub shield: bool,
+    /// The fault profiles to fly every scene under (`--faults`; default `nominal`).
+    pub faults: Vec<FaultProfile>,
 }
 
 impl Default for BenchOptions {
@@ -64,6 +67,7 @@ impl Default for BenchOptions {
             quiet: false,
             shard: None,
             shield: false,
+            faults: vec![FaultProfile::Nominal],
         }
     }
 }
@@ -78,6 +82,19 @@ impl BenchOptions {
             .split(',')
             .map(|n| {
                 Family::from_name(n.trim()).ok_or_else(|| BenchError::UnknownFamily(n.to_string()))
+            })
+            .collect()
+    }
+
+    /// The rows' planner labels, in order: each planner under each fault
+    /// profile (`escape`, `escape@harsh`, ...).
+    pub fn labels(&self, planners: &[PlannerKind]) -> Vec<String> {
+        planners
+            .iter()
+            .flat_map(|p| {
+                self.faults
+                    .iter()
+                    .map(move |f| crate::evaluate::label(p.name(), f.name()))
             })
             .collect()
     }
@@ -113,6 +130,10 @@ impl BenchOptions {
         }
         if self.shield {
             c += " --shield";
+        }
+        if self.faults != [FaultProfile::Nominal] {
+            let names: Vec<&str> = self.faults.iter().map(|f| f.name()).collect();
+            c += &format!(" --faults {}", names.join(","));
         }
         c += &format!(
             " --planners {} --speeds {} --out {}",
@@ -198,9 +219,9 @@ impl BenchReport {
         );
         let mut last = String::new();
         for r in &self.rows {
-            let head = format!("{} {}", r.family, r.planner);
+            let head = format!("{} {}", r.family, r.label());
             if head != last {
-                s += &format!("\n  {:<10} {:<11}", r.family, r.planner);
+                s += &format!("\n  {:<10} {:<11}", r.family, r.label());
                 last = head;
             }
             let rate = r
@@ -217,10 +238,12 @@ impl BenchReport {
 #[derive(Debug, Clone, Serialize)]
 struct FailureEntry {
     planner: String,
+    faults: String,
     family: String,
     seed: u64,
     speed_mps: f64,
     outcome: Outcome,
+    collision_cause: Option<String>,
     excluded: bool,
     scenario_file: String,
     replay: String,
@@ -230,6 +253,7 @@ struct FailureEntry {
 struct Case {
     scene: usize,
     speed_mps: f64,
+    faults: FaultProfile,
     scenario: Scenario,
     excluded: bool,
 }
@@ -291,9 +315,9 @@ pub fn machine_description() -> String {
 pub fn run_bench(args: &BenchOptions) -> Result<BenchReport, BenchError> {
     let families = args.families()?;
     let planners = args.planner_kinds()?;
-    if args.seeds == 0 || args.speeds.is_empty() || planners.is_empty() {
+    if args.seeds == 0 || args.speeds.is_empty() || planners.is_empty() || args.faults.is_empty() {
         return Err(BenchError::BadArgs(
-            "need at least one seed, one speed and one planner".to_string(),
+            "need at least one seed, one speed, one planner and one fault profile".to_string(),
         ));
     }
     if let Some(v) = args
@@ -326,18 +350,20 @@ fn run_in_pool(
     started: Instant,
 ) -> Result<BenchReport, BenchError> {
     // 0. the sweep's runs in their canonical order (family, seed, speed,
-    // planner); a shard keeps every N-th of them, from its K-th on
-    let sweep: Vec<(Family, u64, f64, PlannerKind)> = families
+    // fault profile, planner); a shard keeps every N-th of them, from its K-th on
+    let sweep: Vec<(Family, u64, f64, PlannerKind, FaultProfile)> = families
         .iter()
         .flat_map(|&f| {
             (args.first_seed..args.first_seed + args.seeds).flat_map(move |seed| {
-                args.speeds
-                    .iter()
-                    .flat_map(move |&v| planners.iter().map(move |&p| (f, seed, v, p)))
+                args.speeds.iter().flat_map(move |&v| {
+                    args.faults
+                        .iter()
+                        .flat_map(move |&fp| planners.iter().map(move |&p| (f, seed, v, p, fp)))
+                })
             })
         })
         .collect();
-    let mine: Vec<(Family, u64, f64, PlannerKind)> = sweep
+    let mine: Vec<(Family, u64, f64, PlannerKind, FaultProfile)> = sweep
         .into_iter()
         .enumerate()
         .filter(|(i, _)| args.shard.is_none_or(|sh| sh.holds(*i as u64)))
@@ -360,20 +386,23 @@ fn run_in_pool(
     let scene_of = |f: Family, seed: u64| keys.iter().position(|k| *k == (f, seed));
 
     // 2. cases (scene x speed) and the scenes out of reach
-    let mut pairs: Vec<(usize, f64)> = mine
+    let mut pairs: Vec<(usize, f64, FaultProfile)> = mine
         .iter()
-        .filter_map(|j| scene_of(j.0, j.1).map(|i| (i, j.2)))
+        .filter_map(|j| scene_of(j.0, j.1).map(|i| (i, j.2, j.4)))
         .collect();
     pairs.dedup();
     let cases: Vec<Case> = pairs
         .par_iter()
-        .map(|&(i, v)| {
+        .map(|&(i, v, fp)| {
             let mut scenario = scenes[i].scenario(v);
             scenario.shield.enabled = args.shield;
+            // Set apart on the nominal scene: the faults do not move the optimum.
             let lag = optimum_lag(&scenario, &scenes[i].optimum.points_m);
+            fp.apply(&mut scenario);
             Case {
                 scene: i,
                 speed_mps: v,
+                faults: fp,
                 scenario,
                 excluded: lag.excluded,
             }
@@ -387,7 +416,7 @@ fn run_in_pool(
             let scene = scene_of(j.0, j.1)?;
             let c = cases
                 .iter()
-                .position(|c| c.scene == scene && c.speed_mps == j.2)?;
+                .position(|c| c.scene == scene && c.speed_mps == j.2 && c.faults == j.4)?;
             Some((c, j.3))
         })
         .collect();
@@ -420,6 +449,7 @@ fn run_in_pool(
                 optimum_length_m: scene.optimum.length_m,
                 encounters: scene.course.encounters,
                 excluded: case.excluded,
+                faults: case.faults.name(),
             };
             let rec = evaluate(&log, &facts, wall_s);
             pb.inc(case.scenario.duration_s.round() as u64);
@@ -517,10 +547,12 @@ pub(crate) fn write_outputs(
             let rel = r.scenario_file.clone()?;
             Some(FailureEntry {
                 planner: r.planner.clone(),
+                faults: r.faults.clone(),
                 family: r.family.clone(),
                 seed: r.seed,
                 speed_mps: r.speed_mps,
                 outcome: r.outcome,
+                collision_cause: r.collision_cause.clone(),
                 excluded: r.excluded,
                 replay: format!(
                     "escapefield run {} --planner {}",
@@ -533,11 +565,12 @@ pub(crate) fn write_outputs(
         .collect();
     // Stable order: family, planner, speed, seed.
     let fam_names: Vec<&str> = families.iter().map(|f| f.name()).collect();
-    let planner_names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
+    let labels = args.labels(planners);
+    let planner_names: Vec<&str> = labels.iter().map(String::as_str).collect();
     let order = |r: &RunRecord| {
         (
             fam_names.iter().position(|f| *f == r.family),
-            planner_names.iter().position(|p| *p == r.planner),
+            planner_names.iter().position(|p| *p == r.label()),
             (r.speed_mps * 1e6).round() as i64,
             r.seed,
         )
@@ -545,7 +578,9 @@ pub(crate) fn write_outputs(
     records.sort_by_key(order);
     failures.sort_by_key(|f| {
         (
-            planner_names.iter().position(|p| *p == f.planner),
+            planner_names
+                .iter()
+                .position(|p| *p == crate::evaluate::label(&f.planner, &f.faults)),
             fam_names.iter().position(|n| *n == f.family),
             (f.speed_mps * 1e6).round() as i64,
             f.seed,
@@ -573,7 +608,7 @@ pub(crate) fn write_outputs(
             .iter()
             .map(|f| {
                 (
-                    f.planner.clone(),
+                    crate::evaluate::label(&f.planner, &f.faults),
                     f.family.clone(),
                     f.seed,
                     f.speed_mps,
@@ -603,11 +638,11 @@ fn write_json<T: Serialize + ?Sized>(path: &Path, value: &T) -> Result<(), Bench
 fn write_runs_csv(path: &Path, records: &[RunRecord]) -> Result<(), BenchError> {
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
     let mut s = String::from(
-        "planner,family,seed,speed_mps,outcome,excluded,min_clearance_m,collision_s,collision_with,path_length_m,path_excess_m,path_excess_per_encounter_m,encounters,jerk_rms_mps3,oscillations,planner_step_us_p99,sim_s,wall_s,scenario_file\n",
+        "planner,family,seed,speed_mps,outcome,excluded,min_clearance_m,collision_s,collision_with,path_length_m,path_excess_m,path_excess_per_encounter_m,encounters,jerk_rms_mps3,oscillations,planner_step_us_p99,sim_s,wall_s,scenario_file,faults,collision_cause,failsafe_misses\n",
     );
     for r in records {
         s += &format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.1},{:.2},{:.4},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.4},{},{:.1},{:.2},{:.4},{},{},{},{}\n",
             r.planner,
             r.family,
             r.seed,
@@ -627,6 +662,9 @@ fn write_runs_csv(path: &Path, records: &[RunRecord]) -> Result<(), BenchError> 
             r.sim_s,
             r.wall_s,
             r.scenario_file.as_deref().unwrap_or(""),
+            r.faults,
+            r.collision_cause.as_deref().unwrap_or(""),
+            r.failsafe_misses,
         );
     }
     std::fs::write(path, s).map_err(io(path))

@@ -11,6 +11,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use escapefield_onboard::planner::PlannerKind;
+
+use crate::faults::FaultProfile;
 use serde::{Deserialize, Serialize};
 
 use crate::evaluate::RunRecord;
@@ -72,6 +74,13 @@ pub struct Sweep {
     /// Under the braking guarantee (`--shield`).
     #[serde(default)]
     pub shield: bool,
+    /// The fault profiles, in order (`--faults`).
+    #[serde(default = "nominal_only")]
+    pub faults: Vec<String>,
+}
+
+fn nominal_only() -> Vec<String> {
+    vec![FaultProfile::Nominal.name().to_string()]
 }
 
 /// A part folder's `part.json`.
@@ -118,6 +127,7 @@ pub(crate) fn write_part(
             planners: planners.iter().map(|p| p.name().to_string()).collect(),
             speeds: args.speeds.clone(),
             shield: args.shield,
+            faults: args.faults.iter().map(|f| f.name().to_string()).collect(),
         },
         shard,
         wall_s,
@@ -130,7 +140,7 @@ pub(crate) fn write_part(
     std::fs::write(&path, text + "\n").map_err(io(&path))
 }
 
-/// A run's place in the sweep: (family, seed, speed in µm/s, planner).
+/// A run's place in the sweep: (family, seed, speed in µm/s, planner with its fault profile).
 type RunKey = (String, u64, i64, String);
 
 fn key_of(r: &RunRecord) -> RunKey {
@@ -138,7 +148,7 @@ fn key_of(r: &RunRecord) -> RunKey {
         r.family.clone(),
         r.seed,
         (r.speed_mps * 1e6).round() as i64,
-        r.planner.clone(),
+        r.label(),
     )
 }
 
@@ -223,21 +233,32 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path, quiet: bool) -> Result<BenchRe
         .map(|n| PlannerKind::from_name(n).ok_or_else(|| BenchError::UnknownPlanner(n.clone())))
         .collect::<Result<_, _>>()?;
 
+    let faults: Vec<FaultProfile> = sweep
+        .faults
+        .iter()
+        .map(|n| {
+            FaultProfile::from_name(n)
+                .ok_or_else(|| BenchError::BadArgs(format!("unknown fault profile `{n}`")))
+        })
+        .collect::<Result<_, _>>()?;
+
     // Every run of the sweep exactly once.
     let mut expected: BTreeMap<RunKey, u64> = BTreeMap::new();
     let mut i = 0u64;
     for f in &families {
         for seed in sweep.first_seed..sweep.first_seed + sweep.seeds {
             for &v in &sweep.speeds {
-                for p in &planners {
-                    let k = (
-                        f.name().to_string(),
-                        seed,
-                        (v * 1e6).round() as i64,
-                        p.name().to_string(),
-                    );
-                    expected.insert(k, i % count + 1);
-                    i += 1;
+                for fp in &faults {
+                    for p in &planners {
+                        let k = (
+                            f.name().to_string(),
+                            seed,
+                            (v * 1e6).round() as i64,
+                            crate::evaluate::label(p.name(), fp.name()),
+                        );
+                        expected.insert(k, i % count + 1);
+                        i += 1;
+                    }
                 }
             }
         }
@@ -309,6 +330,7 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path, quiet: bool) -> Result<BenchRe
         quiet,
         shard: None,
         shield: sweep.shield,
+        faults: faults.clone(),
     };
     let first_scenes = families
         .iter()

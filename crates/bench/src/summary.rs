@@ -27,6 +27,8 @@ use escapefield_eval::stats::{median, percentile};
 pub struct SummaryRow {
     /// The planner's name.
     pub planner: String,
+    /// The fault profile of the row's runs (`nominal`, `degraded`, `harsh`).
+    pub faults: String,
     /// The family's name.
     pub family: String,
     /// The GME's (top) speed, m/s.
@@ -73,14 +75,38 @@ pub struct SummaryRow {
     pub sim_s: f64,
     /// Wall time of the row's runs (summed over threads), s.
     pub wall_s: f64,
+    /// Collisions per cause ([`crate::faults::collision_cause`]).
+    pub collision_causes: BTreeMap<String, usize>,
+    /// Runs in which a failsafe should have acted and did not at some step.
+    pub failsafe_miss_runs: usize,
+}
+
+impl SummaryRow {
+    /// The planner with its fault profile (`escape`, `escape@harsh`).
+    pub fn label(&self) -> String {
+        crate::evaluate::label(&self.planner, &self.faults)
+    }
 }
 
 fn share(n: usize, of: usize) -> Option<f64> {
     (of > 0).then(|| n as f64 / of as f64)
 }
 
-/// The row of a group of runs (all of one planner, family and speed).
+/// The row of a group of runs (all of one planner, family, speed and fault
+/// profile; the profile is the runs' own).
 pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) -> SummaryRow {
+    let mut collision_causes = BTreeMap::new();
+    for r in runs
+        .iter()
+        .filter(|r| r.outcome == Outcome::Collision && !r.excluded)
+    {
+        let cause = r
+            .collision_cause
+            .clone()
+            .unwrap_or_else(|| "unknown".into());
+        *collision_causes.entry(cause).or_insert(0) += 1;
+    }
+    let failsafe_miss_runs = runs.iter().filter(|r| r.failsafe_misses > 0).count();
     let diverged_runs = runs
         .iter()
         .filter(|r| r.outcome == Outcome::Diverged)
@@ -114,6 +140,9 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
     let excluded_runs = runs.len() - counted.len() - diverged_runs;
     SummaryRow {
         planner: planner.to_string(),
+        faults: runs
+            .first()
+            .map_or_else(|| "nominal".to_string(), |r| r.faults.clone()),
         family: family.to_string(),
         speed_mps,
         runs: runs.len(),
@@ -137,6 +166,8 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
         planner_step_us_median: steps.percentile_us(50.0),
         sim_s: runs.iter().map(|r| r.sim_s).sum(),
         wall_s: runs.iter().map(|r| r.wall_s).sum(),
+        collision_causes,
+        failsafe_miss_runs,
     }
 }
 
@@ -151,7 +182,7 @@ pub fn summarize(records: &[RunRecord], families: &[&str], planners: &[&str]) ->
     for r in records {
         let (Some(f), Some(p)) = (
             families.iter().position(|f| *f == r.family),
-            planners.iter().position(|p| *p == r.planner),
+            planners.iter().position(|p| *p == r.label()),
         ) else {
             continue;
         };
@@ -162,7 +193,7 @@ pub fn summarize(records: &[RunRecord], families: &[&str], planners: &[&str]) ->
     }
     groups
         .into_iter()
-        .map(|((f, p, _), runs)| row_of(planners[p], families[f], runs[0].speed_mps, &runs))
+        .map(|((f, _, _), runs)| row_of(&runs[0].planner, families[f], runs[0].speed_mps, &runs))
         .collect()
 }
 
@@ -240,18 +271,18 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
             head.join(" | ")
         );
         let _ = writeln!(s, "|---|{}---|", "---|".repeat(speeds.len()));
-        let mut planners: Vec<&str> = Vec::new();
+        let mut planners: Vec<String> = Vec::new();
         for r in rows.iter().filter(|r| r.family == *fam) {
-            if !planners.contains(&r.planner.as_str()) {
-                planners.push(&r.planner);
+            if !planners.contains(&r.label()) {
+                planners.push(r.label());
             }
         }
-        for p in planners {
+        for p in &planners {
             let cells: Vec<String> = speeds
                 .iter()
                 .map(|v| {
                     rows.iter()
-                        .find(|r| r.family == *fam && r.planner == p && r.speed_mps == *v)
+                        .find(|r| r.family == *fam && r.label() == *p && r.speed_mps == *v)
                         .map_or("-".to_string(), |r| {
                             format!(
                                 "{} ({}/{})",
@@ -266,7 +297,7 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
                 .iter()
                 .map(|v| {
                     rows.iter()
-                        .find(|r| r.family == *fam && r.planner == p && r.speed_mps == *v)
+                        .find(|r| r.family == *fam && r.label() == *p && r.speed_mps == *v)
                         .map_or("-".to_string(), |r| num(r.path_excess_m_median, 2))
                 })
                 .collect();
@@ -287,7 +318,7 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.family,
-            r.planner,
+            r.label(),
             r.speed_mps,
             r.runs,
             r.excluded_runs,
@@ -309,6 +340,40 @@ pub fn markdown(rows: &[SummaryRow], info: &RunInfo) -> String {
             "**{diverged} runs diverged** (the simulation's state went NaN or infinite: a failure of the \
              simulation, counted in no rate; listed with outcome `diverged` under Failed runs).\n"
         );
+    }
+    if rows.iter().any(|r| r.faults != "nominal") {
+        let _ = writeln!(s, "## Collisions by cause\n");
+        let _ = writeln!(
+            s,
+            "What each collision is put down to (`crates/bench/src/faults.rs`): `failsafe-missed` (a failsafe that should have acted \
+             before it did not), `sensor-outage` and `gme-outage` (during one or up to 3 s after), `mover`, `ground`, \
+             `still-obstacle` (under the run's noise, loss and wind). Failsafe misses: runs with a step at which a failsafe \
+             should have acted and did not.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| family | planner | speed m/s | collisions | failsafe-missed | sensor-outage | gme-outage | mover | ground | still-obstacle | failsafe misses (runs) |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+        for r in rows {
+            let c = |k: &str| r.collision_causes.get(k).copied().unwrap_or(0);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                r.family,
+                r.label(),
+                r.speed_mps,
+                r.collisions,
+                c("failsafe-missed"),
+                c("sensor-outage"),
+                c("gme-outage"),
+                c("mover"),
+                c("ground"),
+                c("still-obstacle"),
+                r.failsafe_miss_runs,
+            );
+        }
+        let _ = writeln!(s);
     }
     let _ = writeln!(s, "## Scenes set apart\n");
     if info.excluded_scenes.is_empty() {

@@ -2,6 +2,7 @@
 //! merged in shuffled order, give the unsharded run's results; a missing or
 //! doubled part is refused.
 
+use escapefield_bench::faults::FaultProfile;
 use std::path::{Path, PathBuf};
 
 use escapefield_bench::shard::{merge_parts, Shard};
@@ -25,6 +26,8 @@ fn sweep(out: &Path, shard: Option<Shard>) -> BenchOptions {
         quiet: true,
         shard,
         shield: false,
+        // Two profiles, so that the parts and the merge carry the faults too.
+        faults: vec![FaultProfile::Nominal, FaultProfile::Harsh],
     }
 }
 
@@ -57,15 +60,16 @@ fn three_shards_merged_in_any_order_equal_the_unsharded_run_and_bad_parts_are_re
         .map(|k| {
             let dir = temp_dir(&format!("part{k}"));
             let r = run_bench(&sweep(&dir, Some(Shard { index: k, count: 3 }))).expect("shard");
-            // 2 families x 3 seeds x 2 speeds x 2 planners = 24 runs, 8 per part
-            assert_eq!(r.records.len(), 8);
+            // 2 families x 3 seeds x 2 speeds x 2 fault profiles x 2 planners
+            // = 48 runs, 16 per part
+            assert_eq!(r.records.len(), 16);
             dir
         })
         .collect();
     let merged = temp_dir("merged");
     let order = [parts[2].clone(), parts[0].clone(), parts[1].clone()];
     let report = merge_parts(&order, &merged, true).expect("merge");
-    assert_eq!(report.records.len(), 24);
+    assert_eq!(report.records.len(), 48);
     assert_eq!(runs_without_timings(&merged), runs_without_timings(&whole));
     for f in [
         "summary.json",
@@ -76,7 +80,7 @@ fn three_shards_merged_in_any_order_equal_the_unsharded_run_and_bad_parts_are_re
         assert!(merged.join(f).is_file(), "{f}");
     }
     // The success rates of every row agree.
-    let rates = |d: &Path| -> Vec<(String, String, f64, Option<f64>)> {
+    let rates = |d: &Path| -> Vec<(String, String, String, f64, Option<f64>)> {
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).expect("json"))
                 .expect("json");
@@ -87,6 +91,7 @@ fn three_shards_merged_in_any_order_equal_the_unsharded_run_and_bad_parts_are_re
                 (
                     r["family"].as_str().unwrap_or("").to_string(),
                     r["planner"].as_str().unwrap_or("").to_string(),
+                    r["faults"].as_str().unwrap_or("").to_string(),
                     r["speed_mps"].as_f64().unwrap_or(0.0),
                     r["success_rate"].as_f64(),
                 )
@@ -94,6 +99,11 @@ fn three_shards_merged_in_any_order_equal_the_unsharded_run_and_bad_parts_are_re
             .collect()
     };
     assert_eq!(rates(&merged), rates(&whole));
+    assert_eq!(
+        rates(&whole).iter().filter(|r| r.2 == "harsh").count(),
+        8,
+        "rows of each profile: 2 families x 2 planners x 2 speeds"
+    );
 
     let missing = merge_parts(&parts[..2], &temp_dir("m2"), true).expect_err("a part missing");
     assert!(missing.to_string().contains("missing"), "{missing}");

@@ -14,6 +14,7 @@ fn record(outcome: Outcome, excluded: bool, clearance: f64, excess: Option<f64>)
     }
     RunRecord {
         planner: "escape".into(),
+        faults: "nominal".into(),
         family: "walls".into(),
         seed: 0,
         speed_mps: 10.0,
@@ -22,6 +23,8 @@ fn record(outcome: Outcome, excluded: bool, clearance: f64, excess: Option<f64>)
         min_clearance_m: Some(clearance),
         collision_s: None,
         collision_with: None,
+        collision_cause: None,
+        failsafe_misses: 0,
         path_length_m: excess.map(|e| 300.0 + e),
         path_excess_m: excess,
         path_excess_per_encounter_m: excess.map(|e| e / 2.0),

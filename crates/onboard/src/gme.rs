@@ -8,6 +8,12 @@
 //! re-run over the short history it keeps. [`GmeEstimator::estimate`]
 //! extrapolates the filtered state to the time asked for with the velocity
 //! estimate.
+//!
+//! Outliers (a GNSS fix some tens of metres off) are gated: a report
+//! farther from the one taken nearest it in time than the GME can have
+//! driven in between, by more than `outlier_gate_min_m`, is set aside; when
+//! [`REACQUIRE_REPORTS`] set-aside reports in a row agree with each other
+//! (the GME really is elsewhere), the filter restarts on them.
 
 use std::collections::VecDeque;
 
@@ -64,7 +70,31 @@ pub struct GmeEstimatorConfig {
     /// How many reports the filter keeps to re-run over when one arrives
     /// late (default 32: about 10 s at 0.3 s).
     pub history_len: usize,
+    /// The outlier gate allows a report this far beyond the GME's reach
+    /// from the report taken nearest it in time, m (default 8: several
+    /// times a consumer GNSS fix's noise); 0 turns the gate off (every
+    /// valid report is taken, as before the gate existed).
+    pub outlier_gate_min_m: f64,
+    /// The GME's reach between two reports is this times its estimated
+    /// speed (plus 2 m/s) times their time apart (default 1.25: the filter's
+    /// speed lags an accelerating GME).
+    pub outlier_gate_speed_factor: f64,
+    /// The gate applies only to a report within this long of one taken, s
+    /// (default 1; after a gap the GME may be anywhere).
+    pub outlier_gate_fresh_s: f64,
 }
+
+/// The gate applies once the filter holds this many reports (its speed is known).
+const GATE_AFTER_REPORTS: usize = 3;
+/// Speed added to the scaled estimate in the outlier gate's reach, m/s.
+const GATE_SPEED_SLACK_MPS: f64 = 2.0;
+/// Set-aside reports in a row that, agreeing with each other, restart the filter.
+pub const REACQUIRE_REPORTS: usize = 3;
+/// Set-aside reports agree when within this of each other plus the GME's
+/// top speed times their time apart, m.
+const REACQUIRE_AGREE_M: f64 = 8.0;
+/// The top speed of a ground vehicle the agreement allows for, m/s.
+const REACQUIRE_SPEED_MPS: f64 = 60.0;
 
 impl Default for GmeEstimatorConfig {
     /// The defaults given on each field.
@@ -77,6 +107,9 @@ impl Default for GmeEstimatorConfig {
             min_heading_speed_mps: 0.5,
             initial_heading_rad: 0.0,
             history_len: 32,
+            outlier_gate_min_m: 8.0,
+            outlier_gate_speed_factor: 1.25,
+            outlier_gate_fresh_s: 1.0,
         }
     }
 }
@@ -102,6 +135,9 @@ pub struct GmeEstimator {
     cfg: GmeEstimatorConfig,
     history: VecDeque<GmeReport>,
     state: Option<FilterState>,
+    /// The reports set aside by the outlier gate since the last one taken.
+    set_aside: Vec<GmeReport>,
+    outliers: u64,
 }
 
 impl GmeEstimator {
@@ -117,6 +153,8 @@ impl GmeEstimator {
             cfg,
             history: VecDeque::new(),
             state: None,
+            set_aside: Vec::new(),
+            outliers: 0,
         }
     }
 
@@ -156,6 +194,34 @@ impl GmeEstimator {
         {
             return;
         }
+        if self.is_outlier(&report) {
+            self.outliers += 1;
+            self.set_aside.push(report);
+            let n = self.set_aside.len();
+            if n >= REACQUIRE_REPORTS && agree(&self.set_aside[n - REACQUIRE_REPORTS..]) {
+                // The GME really is elsewhere: restart on the reports that say so.
+                let again: Vec<GmeReport> = self.set_aside.split_off(n - REACQUIRE_REPORTS);
+                self.set_aside.clear();
+                self.history.clear();
+                let held = self.state.map(|s| s.heading_rad);
+                self.state = None;
+                for r in again {
+                    self.history.push_back(r);
+                    let seeded = self.state.or_else(|| {
+                        held.map(|h| FilterState {
+                            t_s: f64::NAN,
+                            pos_m: DVec3::ZERO,
+                            vel_mps: DVec3::ZERO,
+                            cov: [0.0; 3],
+                            heading_rad: h,
+                        })
+                    });
+                    self.state = Some(self.step(seeded, &r));
+                }
+            }
+            return;
+        }
+        self.set_aside.clear();
         let newest = self.history.back().map(|r| r.t_s);
         match newest {
             Some(t_newest) if report.t_s < t_newest => {
@@ -217,6 +283,45 @@ impl GmeEstimator {
             age_s,
             stale: age_s > self.cfg.stale_after_s,
         }
+    }
+
+    /// Reports the outlier gate has set aside so far.
+    pub fn outliers(&self) -> u64 {
+        self.outliers
+    }
+
+    /// Whether `r` falls outside the outlier gate (once the filter holds
+    /// [`GATE_AFTER_REPORTS`] reports): farther from the report
+    /// taken nearest it in time than the GME can have driven in between
+    /// (`outlier_gate_speed_factor` times the estimated speed plus 2 m/s,
+    /// over their time apart) plus `outlier_gate_min_m`. A chord is never
+    /// longer than its arc, so a turn, however sharp, stays inside.
+    fn is_outlier(&self, r: &GmeReport) -> bool {
+        let min_m = finite_or(self.cfg.outlier_gate_min_m, 0.0);
+        // Only once the speed is known: after the first reports the
+        // filter has none yet.
+        let (Some(p), true) = (
+            self.state,
+            min_m > 0.0 && self.history.len() >= GATE_AFTER_REPORTS,
+        ) else {
+            return false;
+        };
+        let Some(near) = self
+            .history
+            .iter()
+            .min_by(|a, b| (a.t_s - r.t_s).abs().total_cmp(&(b.t_s - r.t_s).abs()))
+        else {
+            return false;
+        };
+        let dt = (r.t_s - near.t_s).abs();
+        let fresh = dt <= finite_or(self.cfg.outlier_gate_fresh_s, 0.0);
+        if !fresh {
+            return false;
+        }
+        let speed_mps = p.vel_mps.truncate().length();
+        let reach_mps = finite_or(self.cfg.outlier_gate_speed_factor, 1.25).max(1.0) * speed_mps
+            + GATE_SPEED_SLACK_MPS;
+        (r.pos_m - near.pos_m).truncate().length() > reach_mps * dt + min_m
     }
 
     fn trim(&mut self) {
@@ -299,6 +404,15 @@ impl GmeEstimator {
             heading_rad,
         }
     }
+}
+
+/// Whether consecutive reports lie within [`REACQUIRE_AGREE_M`] plus the
+/// top speed's reach of each other.
+fn agree(reports: &[GmeReport]) -> bool {
+    reports.windows(2).all(|w| {
+        let reach_m = REACQUIRE_AGREE_M + REACQUIRE_SPEED_MPS * (w[1].t_s - w[0].t_s).abs();
+        (w[1].pos_m - w[0].pos_m).truncate().length() <= reach_m
+    })
 }
 
 /// `x` if finite, else `fallback`.

@@ -258,3 +258,83 @@ fn a_nan_query_time_gives_a_finite_estimate() {
     let e = est.estimate(f64::NAN);
     assert!(e.t_s.is_finite() && e.pos_m.is_finite() && e.age_s.is_finite());
 }
+
+/// Reports every 0.3 s of a GME driving east at `v` m/s, with `p(t)` its position.
+fn reports_of(p: impl Fn(f64) -> DVec3, n: usize) -> Vec<GmeReport> {
+    (0..n)
+        .map(|k| {
+            let t = 0.3 * k as f64;
+            GmeReport {
+                t_s: t,
+                pos_m: p(t),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn a_report_30_m_off_is_set_aside_and_the_estimate_stays_on_the_gme() {
+    let truth = |t: f64| DVec3::new(15.0 * t, 0.0, 0.0);
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    for (k, mut r) in reports_of(truth, 20).into_iter().enumerate() {
+        if k == 12 {
+            r.pos_m += DVec3::new(0.0, 30.0, 0.0);
+        }
+        est.push(r);
+    }
+    assert_eq!(est.outliers(), 1);
+    let t = 0.3 * 19.0;
+    let e = est.estimate(t);
+    assert!((e.pos_m - truth(t)).length() < 0.5, "{:?}", e.pos_m);
+    // With the gate off, the same report drags the estimate.
+    let mut off = GmeEstimator::new(GmeEstimatorConfig {
+        outlier_gate_min_m: 0.0,
+        ..GmeEstimatorConfig::default()
+    });
+    let mut worst: f64 = 0.0;
+    for (k, mut r) in reports_of(truth, 20).into_iter().enumerate() {
+        if k == 12 {
+            r.pos_m += DVec3::new(0.0, 30.0, 0.0);
+        }
+        off.push(r);
+        worst = worst.max((off.estimate(r.t_s).pos_m - truth(r.t_s)).length());
+    }
+    assert_eq!(off.outliers(), 0);
+    assert!(worst > 10.0, "pulled {worst} m");
+}
+
+#[test]
+fn a_square_corner_at_20_mps_is_not_taken_for_an_outlier() {
+    // East at 20 m/s, then at t = 3 s straight north at 20 m/s.
+    let truth = |t: f64| {
+        if t <= 3.0 {
+            DVec3::new(20.0 * t, 0.0, 0.0)
+        } else {
+            DVec3::new(60.0, 20.0 * (t - 3.0), 0.0)
+        }
+    };
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    for r in reports_of(truth, 25) {
+        est.push(r);
+    }
+    assert_eq!(est.outliers(), 0);
+}
+
+#[test]
+fn a_gme_that_really_jumped_is_followed_after_three_agreeing_reports() {
+    // A position source that re-localises 50 m north at t = 3 s.
+    let truth = |t: f64| DVec3::new(10.0 * t, if t >= 3.0 { 50.0 } else { 0.0 }, 0.0);
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    for r in reports_of(truth, 10) {
+        est.push(r);
+    }
+    let before = est.estimate(2.7);
+    assert!(before.pos_m.y.abs() < 0.5);
+    for r in reports_of(truth, 14).into_iter().skip(10) {
+        est.push(r);
+    }
+    assert_eq!(est.outliers(), 3, "set aside until three agree");
+    let e = est.estimate(3.9);
+    assert!((e.pos_m - truth(3.9)).length() < 2.0, "{:?}", e.pos_m);
+    assert!(!e.stale);
+}

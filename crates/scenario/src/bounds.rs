@@ -41,6 +41,10 @@ pub const REPORT_PERIOD_S: (f64, f64) = (0.001, 60.0);
 pub const MAX_REPORT_LATENCY_S: f64 = 10.0;
 /// Largest standard deviation of the report noise, m.
 pub const MAX_REPORT_NOISE_M: f64 = 100.0;
+/// Farthest an outlier GME report lies off the truth, m.
+pub const MAX_OUTLIER_M: f64 = 10_000.0;
+/// Most fault windows (`sensor.outages_s`, `follow.report_outages_s`) in one list.
+pub const MAX_FAULT_WINDOWS: usize = 1000;
 /// Longest sensor range, m (long-range lidars reach about 300 m).
 pub const MAX_SENSOR_RANGE_M: f64 = 1000.0;
 /// Lowest and highest scan rate, Hz.

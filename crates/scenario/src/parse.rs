@@ -63,6 +63,10 @@ const FOLLOW_KEYS: &[&str] = &[
     "report_latency_s",
     "report_loss",
     "report_noise_m",
+    "report_latency_jitter_s",
+    "outlier_fraction",
+    "outlier_m",
+    "report_outages_s",
     "climb_first",
     "yaw",
 ];
@@ -77,6 +81,7 @@ const SENSOR_KEYS: &[&str] = &[
     "noise_std_m",
     "dropout",
     "mount",
+    "outages_s",
 ];
 const WIND_KEYS: &[&str] = &["mean_mps", "gust_std_mps"];
 const GME_KEYS: &[&str] = &[
@@ -500,6 +505,18 @@ fn follow(t: &Table<'_, '_>) -> Result<FollowCfg, ScenarioError> {
             d.report_noise_m,
             Bound::NonNegativeMax(MAX_REPORT_NOISE_M),
         )?,
+        report_latency_jitter_s: t.num(
+            "report_latency_jitter_s",
+            d.report_latency_jitter_s,
+            Bound::NonNegativeMax(MAX_REPORT_LATENCY_S),
+        )?,
+        outlier_fraction: t.num("outlier_fraction", d.outlier_fraction, Bound::Probability)?,
+        outlier_m: t.num(
+            "outlier_m",
+            d.outlier_m,
+            Bound::NonNegativeMax(MAX_OUTLIER_M),
+        )?,
+        report_outages_s: windows(t, "report_outages_s")?,
         climb_first: t.boolean("climb_first", d.climb_first)?,
         yaw: t.choice(
             "yaw",
@@ -570,7 +587,38 @@ fn sensor(t: &Table<'_, '_>) -> Result<SensorCfg, ScenarioError> {
         } else {
             None
         },
+        outages_s: windows(t, "outages_s")?,
     })
+}
+
+/// A list of time windows `[[t0, t1], ...]`, s: each within the longest
+/// run, `t0 < t1`; absent: none.
+fn windows(t: &Table<'_, '_>, name: &str) -> Result<Vec<[f64; 2]>, ScenarioError> {
+    let Some((span, arr)) = t.opt_array(name)? else {
+        return Ok(Vec::new());
+    };
+    let key = t.key(name);
+    let list = points_of::<2>(
+        t.src,
+        &span,
+        &key,
+        arr,
+        (0, MAX_FAULT_WINDOWS),
+        Bound::NonNegativeMax(MAX_DURATION_S),
+    )?;
+    for (i, w) in list.iter().enumerate() {
+        if w[0] >= w[1] {
+            return Err(t.src.error(
+                &arr[i].span(),
+                &format!("{key}[{i}]"),
+                format!(
+                    "a window [start, end] must end after it starts, got [{}, {}]",
+                    w[0], w[1]
+                ),
+            ));
+        }
+    }
+    Ok(list)
 }
 
 fn gme(t: &Table<'_, '_>) -> Result<GmeCfg, ScenarioError> {

@@ -167,6 +167,18 @@ pub struct FollowCfg {
     pub report_loss: f64,
     /// Standard deviation of each reported horizontal coordinate, m.
     pub report_noise_m: f64,
+    /// Each report's latency is `report_latency_s` plus a uniform draw in
+    /// `[0, report_latency_jitter_s]`, s; reports still arrive in order
+    /// (a report never overtakes the one before it).
+    pub report_latency_jitter_s: f64,
+    /// Probability that a report is an outlier, in [0, 1]: its position is
+    /// `outlier_m` off the truth in a random horizontal direction.
+    pub outlier_fraction: f64,
+    /// How far off an outlier report is, m.
+    pub outlier_m: f64,
+    /// Windows `[t0, t1]` of the scenario's time, s, in which no report
+    /// arrives (a GME link outage); the reports due then are lost.
+    pub report_outages_s: Vec<[f64; 2]>,
     /// Reach the minimum altitude before moving horizontally.
     pub climb_first: bool,
     /// What the drone's yaw does.
@@ -181,6 +193,10 @@ impl Default for FollowCfg {
             report_latency_s: 0.0,
             report_loss: 0.0,
             report_noise_m: 0.0,
+            report_latency_jitter_s: 0.0,
+            outlier_fraction: 0.0,
+            outlier_m: 30.0,
+            report_outages_s: Vec::new(),
             climb_first: true,
             yaw: YawCfg::FaceGme,
         }
@@ -221,6 +237,14 @@ pub struct SensorCfg {
     /// How the sensor is mounted; `None` is the kind's default
     /// ([`SensorCfg::mount`]).
     pub mount: Option<SensorMount>,
+    /// Windows `[t0, t1]` of the scenario's time, s, in which the sensor
+    /// delivers nothing (an outage: no scan, no exact geometry).
+    pub outages_s: Vec<[f64; 2]>,
+}
+
+/// Whether `t_s` lies in one of `windows` (`[t0, t1]`, s, both ends included).
+pub fn in_windows(windows: &[[f64; 2]], t_s: f64) -> bool {
+    windows.iter().any(|w| t_s >= w[0] && t_s <= w[1])
 }
 
 impl SensorCfg {
@@ -257,6 +281,7 @@ impl Default for SensorCfg {
             noise_std_m: 0.0,
             dropout: 0.0,
             mount: None,
+            outages_s: Vec::new(),
         }
     }
 }

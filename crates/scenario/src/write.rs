@@ -84,8 +84,14 @@ pub fn to_toml_string(s: &Scenario) -> String {
         ("report_latency_s", f.report_latency_s),
         ("report_loss", f.report_loss),
         ("report_noise_m", f.report_noise_m),
+        ("report_latency_jitter_s", f.report_latency_jitter_s),
+        ("outlier_fraction", f.outlier_fraction),
+        ("outlier_m", f.outlier_m),
     ] {
         let _ = writeln!(o, "{k} = {}", num(x));
+    }
+    if !f.report_outages_s.is_empty() {
+        let _ = writeln!(o, "report_outages_s = {}", windows(&f.report_outages_s));
     }
     let _ = writeln!(o, "climb_first = {}\nyaw = \"{yaw}\"", f.climb_first);
 
@@ -141,6 +147,9 @@ pub fn to_toml_string(s: &Scenario) -> String {
             SensorMount::Level => "level",
         };
         let _ = writeln!(o, "mount = \"{mount}\"");
+    }
+    if !n.outages_s.is_empty() {
+        let _ = writeln!(o, "outages_s = {}", windows(&n.outages_s));
     }
 
     let _ = writeln!(
@@ -243,4 +252,13 @@ fn write_obstacle(o: &mut String, ob: &ObstacleCfg) {
             );
         }
     }
+}
+
+/// A list of time windows as TOML: `[[t0, t1], ...]`.
+fn windows(list: &[[f64; 2]]) -> String {
+    let items: Vec<String> = list
+        .iter()
+        .map(|w| format!("[{}, {}]", num(w[0]), num(w[1])))
+        .collect();
+    format!("[{}]", items.join(", "))
 }

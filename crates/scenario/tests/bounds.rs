@@ -514,3 +514,50 @@ fn shield_numbers_out_of_range_are_refused_at_their_line() {
     assert!(s.shield.enabled);
     assert_eq!(s.shield.sensor_range_m, Some(30.0));
 }
+
+#[test]
+fn fault_windows_are_read_checked_and_written_back() {
+    let s = accepted(&with(
+        "[follow]\nreport_outages_s = [[10.0, 13.0], [40.5, 41.0]]\noutlier_fraction = 0.01\noutlier_m = 30.0\nreport_latency_jitter_s = 0.05\n[sensor]\noutages_s = [[20.0, 21.0]]\n",
+    ));
+    assert_eq!(s.follow.report_outages_s, vec![[10.0, 13.0], [40.5, 41.0]]);
+    assert_eq!(s.sensor.outages_s, vec![[20.0, 21.0]]);
+    assert_eq!(s.follow.outlier_fraction, 0.01);
+    assert_eq!(s.follow.report_latency_jitter_s, 0.05);
+    assert!(in_windows(&s.sensor.outages_s, 20.5));
+    assert!(!in_windows(&s.sensor.outages_s, 21.5));
+    let again = parse_str(&to_toml_string(&s), "again.toml").expect("written back");
+    assert_eq!(again, s);
+    // Without them: none, and nothing is written for them.
+    let plain = accepted(&with(""));
+    assert!(plain.sensor.outages_s.is_empty() && plain.follow.report_outages_s.is_empty());
+    assert!(!to_toml_string(&plain).contains("outages_s"));
+}
+
+#[test]
+fn a_fault_window_that_ends_before_it_starts_or_past_the_longest_run_is_refused() {
+    refused_at(
+        &with("[sensor]\noutages_s = [[20.0, 19.0]]\n"),
+        5,
+        "sensor.outages_s[0]",
+        &["must end after it starts", "[20, 19]"],
+    );
+    refused_at(
+        &with("[follow]\nreport_outages_s = [[10.0, 1e9]]\n"),
+        5,
+        "follow.report_outages_s[0][1]",
+        &["3600"],
+    );
+    refused_at(
+        &with("[follow]\noutlier_fraction = 1.5\n"),
+        5,
+        "follow.outlier_fraction",
+        &["1.5"],
+    );
+    refused_at(
+        &with("[follow]\nreport_latency_jitter_s = -0.1\n"),
+        5,
+        "follow.report_latency_jitter_s",
+        &["-0.1"],
+    );
+}

@@ -165,6 +165,7 @@ fn random_scenario(rng: &mut ChaCha8Rng) -> Scenario {
             } else {
                 YawCfg::Keep
             },
+            ..FollowCfg::default()
         },
         sensor: SensorCfg {
             kind: [SensorKind::Lidar, SensorKind::Lidar2d, SensorKind::Oracle]
@@ -179,6 +180,7 @@ fn random_scenario(rng: &mut ChaCha8Rng) -> Scenario {
             dropout: any_f64(rng, 0.0, 1.0),
             mount: [None, Some(SensorMount::Body), Some(SensorMount::Level)]
                 [rng.random_range(0..3)],
+            ..SensorCfg::default()
         },
         wind: WindCfg {
             mean_mps: v3(rng, -10.0, 10.0),
@@ -207,6 +209,13 @@ fn random_scenario(rng: &mut ChaCha8Rng) -> Scenario {
         scan_period_s: r.random_bool(0.5).then(|| any_f64(&mut r, 0.0, 1.0)),
         velocity_gain_per_s: any_f64(&mut r, 0.1, 10.0),
     };
+    // The fault keys, from a third stream.
+    let mut r = ChaCha8Rng::seed_from_u64(s.seed ^ 0xFA17);
+    s.follow.report_latency_jitter_s = any_f64(&mut r, 0.0, 0.5);
+    s.follow.outlier_fraction = any_f64(&mut r, 0.0, 0.1);
+    s.follow.outlier_m = any_f64(&mut r, 0.0, 50.0);
+    s.follow.report_outages_s = windows(&mut r);
+    s.sensor.outages_s = windows(&mut r);
     s
 }
 
@@ -229,4 +238,14 @@ fn written_obstacles_carry_their_new_lines() {
     for o in &back.obstacles {
         assert_eq!(lines[o.line - 1], "[[obstacle]]");
     }
+}
+
+/// Zero to two fault windows `[t0, t1]`, s.
+fn windows(rng: &mut ChaCha8Rng) -> Vec<[f64; 2]> {
+    (0..rng.random_range(0..3))
+        .map(|_| {
+            let t0 = any_f64(rng, 0.0, 100.0);
+            [t0, t0 + any_f64(rng, 0.1, 5.0)]
+        })
+        .collect()
 }

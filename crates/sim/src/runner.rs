@@ -162,7 +162,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
             }
             let state = vehicle_state(&sim);
             // The oracle's exact geometry is the sensor's work, not perception's: fetched before the clock starts.
-            let exact = is_oracle.then(|| sim.oracle());
+            let exact = (is_oracle && !sim.sensor_out()).then(|| sim.oracle());
             let started = Instant::now();
             if let Some(scan) = pending_scan.take() {
                 pilot.push_scan(&scan, &state);

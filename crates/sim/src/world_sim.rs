@@ -4,7 +4,7 @@
 //! on-board planners; a MAVLink face can drive it with external setpoints.
 
 use escapefield_onboard::perception::{ExactObstacle, LidarScan};
-use escapefield_scenario::{Dynamics, Scenario, SensorKind};
+use escapefield_scenario::{in_windows, Dynamics, Scenario, SensorKind};
 use escapefield_sensor::{oracle_obstacles, Lidar};
 use escapefield_vehicle::{
     PointMass, PointMassConfig, Quadrotor, QuadrotorConfig, RigidBodyState, VehicleModel,
@@ -202,14 +202,24 @@ impl Simulation {
             .map(|mut l| l.scan(&self.world, t_s, truth.pos_m, truth.world_from_body))
     }
 
-    /// A lidar scan from the drone's current pose, `None` for the oracle sensor.
+    /// A lidar scan from the drone's current pose; `None` for the oracle
+    /// sensor and during a sensor outage (`sensor.outages_s`: the scan is
+    /// taken and thrown away, so that its noise stream stays where it
+    /// would be without the outage).
     pub fn scan(&mut self) -> Option<LidarScan> {
         let t_s = self.t_s();
         let truth = self.truth();
         let world = &self.world;
+        let out = self.sensor_out();
         self.lidar
             .as_mut()
             .map(|l| l.scan(world, t_s, truth.pos_m, truth.world_from_body))
+            .filter(|_| !out)
+    }
+
+    /// Whether the sensor is in one of its outage windows now (`sensor.outages_s`).
+    pub fn sensor_out(&self) -> bool {
+        in_windows(&self.scenario.sensor.outages_s, self.t_s())
     }
 
     /// The exact obstacles within the sensor's range (the `oracle` sensor).

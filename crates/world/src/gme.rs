@@ -7,8 +7,13 @@
 //! `follow.report_loss`, and carry Gaussian noise of std `follow.report_noise_m`
 //! on x and y (z stays 0). The randomness of report k depends only on the seed
 //! and k, so the same seed gives the same reports whatever the poll times.
+//!
+//! The faults a real link adds (`follow.report_latency_jitter_s`,
+//! `outlier_fraction` and `outlier_m`, `report_outages_s`) draw from a
+//! stream of their own, so that a scenario without them gets the very
+//! reports it got before they existed.
 
-use escapefield_scenario::{FollowCfg, GmeSpeed, Scenario};
+use escapefield_scenario::{in_windows, FollowCfg, GmeSpeed, Scenario};
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -68,28 +73,76 @@ pub struct ReportChannel {
     latency_s: f64,
     loss: f64,
     noise_m: f64,
+    jitter_s: f64,
+    outlier_fraction: f64,
+    outlier_m: f64,
+    outages_s: Vec<[f64; 2]>,
     rng: ChaCha8Rng,
+    /// The faults' own stream.
+    fault_rng: ChaCha8Rng,
     /// Index of the next report not yet delivered (or dropped).
     next_k: u64,
+    /// The faults of report `next_k`, once drawn.
+    next_faults: Option<ReportFaults>,
+    /// Arrival time of the last report delivered or dropped, s.
+    last_arrival_s: f64,
 }
 
+/// What the link does to one report.
+#[derive(Debug, Clone, Copy)]
+struct ReportFaults {
+    /// When it arrives, s.
+    arrival_s: f64,
+    /// Whether it is an outlier, and in which direction (rad, ENU).
+    outlier_dir_rad: Option<f64>,
+}
+
+/// Seeds the faults' stream apart from the reports' own.
+const FAULT_STREAM: u64 = 0x6A09_E667_F3BC_C908;
+
 impl ReportChannel {
-    /// A channel with the period, latency, loss and noise of `cfg`, its
-    /// randomness seeded with `seed`.
+    /// A channel with the period, latency, loss, noise and faults of `cfg`,
+    /// its randomness seeded with `seed`.
     pub fn new(cfg: &FollowCfg, seed: u64) -> ReportChannel {
         ReportChannel {
             period_s: cfg.report_period_s,
             latency_s: cfg.report_latency_s,
             loss: cfg.report_loss.clamp(0.0, 1.0),
             noise_m: cfg.report_noise_m.max(0.0),
+            jitter_s: cfg.report_latency_jitter_s.max(0.0),
+            outlier_fraction: cfg.outlier_fraction.clamp(0.0, 1.0),
+            outlier_m: cfg.outlier_m.max(0.0),
+            outages_s: cfg.report_outages_s.clone(),
             rng: ChaCha8Rng::seed_from_u64(seed),
+            fault_rng: ChaCha8Rng::seed_from_u64(seed ^ FAULT_STREAM),
             next_k: 0,
+            next_faults: None,
+            last_arrival_s: f64::NEG_INFINITY,
         }
     }
 
     /// Fix time of report k, s.
     fn fix_time_s(&self, k: u64) -> f64 {
         k as f64 * self.period_s
+    }
+
+    /// The faults of report `next_k` (drawn once, in order of k).
+    fn faults_of_next(&mut self) -> ReportFaults {
+        if let Some(f) = self.next_faults {
+            return f;
+        }
+        let u_jitter = self.fault_rng.random::<f64>();
+        let u_outlier = self.fault_rng.random::<f64>();
+        let u_dir = self.fault_rng.random::<f64>();
+        let due_s = self.fix_time_s(self.next_k) + self.latency_s + self.jitter_s * u_jitter;
+        let f = ReportFaults {
+            // In order: a report never overtakes the one before it.
+            arrival_s: due_s.max(self.last_arrival_s),
+            outlier_dir_rad: (u_outlier < self.outlier_fraction)
+                .then_some(u_dir * std::f64::consts::TAU),
+        };
+        self.next_faults = Some(f);
+        f
     }
 
     /// All reports that arrive in (previous poll, `t_s`], oldest first (lost
@@ -100,21 +153,28 @@ impl ReportChannel {
         if self.period_s.is_nan() || self.period_s <= 0.0 || !t_s.is_finite() {
             return out;
         }
-        while self.fix_time_s(self.next_k) + self.latency_s <= t_s + ARRIVAL_TOLERANCE_S {
+        loop {
+            let faults = self.faults_of_next();
+            if faults.arrival_s > t_s + ARRIVAL_TOLERANCE_S {
+                break;
+            }
+            self.next_faults = None;
+            self.last_arrival_s = faults.arrival_s;
             let t_fix_s = self.fix_time_s(self.next_k);
             self.next_k += 1;
             // every report draws the same numbers, lost or not, in order of k
             let lost = self.rng.random::<f64>() < self.loss;
             let nx: f64 = self.rng.sample(StandardNormal);
             let ny: f64 = self.rng.sample(StandardNormal);
-            if lost {
+            if lost || in_windows(&self.outages_s, faults.arrival_s) {
                 continue;
             }
             let p = gme.state(t_fix_s).pos_m;
-            out.push(ReportSample {
-                t_fix_s,
-                pos_m: DVec3::new(p.x + self.noise_m * nx, p.y + self.noise_m * ny, 0.0),
-            });
+            let mut pos_m = DVec3::new(p.x + self.noise_m * nx, p.y + self.noise_m * ny, 0.0);
+            if let Some(a) = faults.outlier_dir_rad {
+                pos_m += DVec3::new(a.cos(), a.sin(), 0.0) * self.outlier_m;
+            }
+            out.push(ReportSample { t_fix_s, pos_m });
         }
         out
     }
@@ -232,5 +292,92 @@ mod tests {
             "std y {}",
             (syy / n).sqrt()
         );
+    }
+
+    /// Polls at 20 Hz up to `until_s`, returning (arrival time, report).
+    fn arrivals(s: &Scenario, until_s: f64) -> Vec<(f64, ReportSample)> {
+        let g = Gme::from_scenario(s);
+        let mut ch = ReportChannel::new(&s.follow, s.seed);
+        let mut out = Vec::new();
+        for k in 0..=(until_s * 20.0) as u64 {
+            let t = k as f64 * 0.05;
+            out.extend(ch.poll(t, &g).into_iter().map(|r| (t, r)));
+        }
+        out
+    }
+
+    #[test]
+    fn an_outage_loses_the_reports_due_in_it_and_leaves_the_others_as_they_were() {
+        let plain = scenario(
+            "report_noise_m = 1.0
+report_loss = 0.2",
+        );
+        let cut = scenario(
+            "report_noise_m = 1.0
+report_loss = 0.2
+report_outages_s = [[2.0, 5.0]]",
+        );
+        let a = arrivals(&plain, 10.0);
+        let b = arrivals(&cut, 10.0);
+        assert!(b.iter().all(|(t, _)| !(2.0..=5.0).contains(t)));
+        let outside: Vec<_> = a.iter().filter(|(t, _)| !(2.0..=5.0).contains(t)).collect();
+        assert_eq!(outside.len(), b.len());
+        for (x, y) in outside.iter().zip(&b) {
+            assert_eq!(x.1, y.1, "the same report, noise and all");
+        }
+    }
+
+    #[test]
+    fn outliers_lie_outlier_m_off_the_truth() {
+        let s = scenario(
+            "outlier_fraction = 1.0
+outlier_m = 30.0",
+        );
+        let g = Gme::from_scenario(&s);
+        let got = arrivals(&s, 5.0);
+        assert!(got.len() > 10);
+        for (_, r) in &got {
+            let off = (r.pos_m - g.state(r.t_fix_s).pos_m).length();
+            assert!((off - 30.0).abs() < 1e-9, "off by {off}");
+        }
+        let none = scenario(
+            "outlier_fraction = 0.0
+outlier_m = 30.0",
+        );
+        assert!(arrivals(&none, 5.0)
+            .iter()
+            .all(|(_, r)| (r.pos_m - g.state(r.t_fix_s).pos_m).length() < 1e-9));
+    }
+
+    #[test]
+    fn jitter_delays_each_report_within_its_bound_and_keeps_them_in_order() {
+        let s = scenario(
+            "report_latency_s = 0.1
+report_latency_jitter_s = 0.4",
+        );
+        let got = arrivals(&s, 20.0);
+        let mut late_ones = 0;
+        for w in got.windows(2) {
+            assert!(w[1].1.t_fix_s > w[0].1.t_fix_s, "in order of their fixes");
+        }
+        for (t, r) in &got {
+            let latency = t - r.t_fix_s;
+            // Polled every 0.05 s; a report may wait for the one before it.
+            assert!(
+                (0.1 - 1e-9..=0.1 + 0.4 + 0.3 + 0.05).contains(&latency),
+                "{latency}"
+            );
+            if latency > 0.3 {
+                late_ones += 1;
+            }
+        }
+        assert!(late_ones > 5, "the jitter shows: {late_ones}");
+        let same_fixes: Vec<f64> = arrivals(&scenario("report_latency_s = 0.1"), 30.0)
+            .iter()
+            .map(|(_, r)| r.t_fix_s)
+            .take(got.len())
+            .collect();
+        let fixes: Vec<f64> = got.iter().map(|(_, r)| r.t_fix_s).collect();
+        assert_eq!(fixes, same_fixes, "every report still arrives");
     }
 }

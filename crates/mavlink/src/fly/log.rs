@@ -251,6 +251,9 @@ pub struct FlyCounters {
     /// GME reports refused as implausible: no valid position, not finite,
     /// out of range of the origin, or a jump faster than a ground vehicle.
     pub gme_rejected_implausible: u64,
+    /// GME reports the pilot's estimator set aside as outliers (beyond its
+    /// innovation gate; docs/method.md).
+    pub gme_outliers: u64,
     /// GME reports stamped with their arrival time (their own was not on the autopilot's clock).
     pub gme_arrival_stamped: u64,
     /// Range data (OBSTACLE_DISTANCE, DISTANCE_SENSOR) stamped with their arrival time.

@@ -603,7 +603,10 @@ impl<'a> Fly<'a> {
         let d = self.decoder.counters();
         FlySummary {
             stop_reason: stop.to_string(),
-            counters: self.counters,
+            counters: FlyCounters {
+                gme_outliers: self.pilot.counters().gme_outliers,
+                ..self.counters
+            },
             decode: d,
             malformed: d.malformed(),
             setpoint_rate_hz: rate,

@@ -89,6 +89,9 @@ pub struct PilotConfig {
 pub struct PilotCounters {
     /// GME reports with a non-finite time or position.
     pub gme_rejected: u64,
+    /// GME reports set aside by the estimator's outlier gate
+    /// ([`crate::gme::GmeEstimator::outliers`]).
+    pub gme_outliers: u64,
     /// Range data with a non-finite time or origin.
     pub range_rejected: u64,
     /// Beams of accepted scans with a non-finite direction or a NaN or
@@ -224,6 +227,7 @@ impl Pilot {
             return;
         }
         self.estimator.push(report);
+        self.counters.gme_outliers = self.estimator.outliers();
     }
 
     /// A lidar scan, 2-D ring or sector set, taken at `scan.t_s`, with the
