@@ -307,3 +307,147 @@ fn through_a_faultless_relay_the_flight_completes() {
     assert_eq!(f.counts.dropped, 0);
     assert_completed(&f, "no fault");
 }
+
+/// A pilot takes over from the ground station 12 s into the flight (PX4's
+/// POSCTL) and hands back 3 s later (OFFBOARD): `fly` ends at the takeover
+/// ("left the commanded mode"), as a companion must not fight its pilot;
+/// the hand-back is refused by the autopilot (no offboard setpoints within
+/// COM_OF_LOSS_T), so the vehicle stays in the pilot's position hold, short
+/// of the box, without a collision.
+#[test]
+fn a_pilot_taking_over_and_handing_back_ends_fly_and_the_vehicle_holds() {
+    use escapefield_mavlink::codec::{Decoder, Encoder};
+    use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavModeFlag, COMMAND_LONG_DATA};
+
+    let _turn = support::one_at_a_time();
+    let dir = scratch("takeover");
+    let fly_port = free_udp_port();
+    let gcs = std::net::UdpSocket::bind("127.0.0.1:0").expect("bind the ground station");
+    gcs.set_read_timeout(Some(Duration::from_millis(20)))
+        .expect("timeout");
+    let gcs_port = gcs.local_addr().expect("addr").port();
+    let fly_out = dir.join("fly");
+    let sim_out = dir.join("sim");
+    let mut fly = spawn(
+        &dir,
+        "fly",
+        &[
+            "fly",
+            "--connect",
+            &format!("udpin:127.0.0.1:{fly_port}"),
+            "--arm-and-takeoff",
+            "--wait-s",
+            "60",
+            "--out",
+            fly_out.to_str().expect("utf-8"),
+            "--no-mcap",
+        ],
+    );
+    std::thread::sleep(Duration::from_millis(200));
+    let scenario = repo().join("scenarios/paper/exp1-shapes.toml");
+    let speed = SPEED.to_string();
+    let mut sim = spawn(
+        &dir,
+        "sim",
+        &[
+            "sim",
+            scenario.to_str().expect("utf-8"),
+            "--mavlink",
+            &format!("udpout:127.0.0.1:{fly_port}"),
+            "--gcs",
+            &format!("udpout:127.0.0.1:{gcs_port}"),
+            "--speed-factor",
+            &speed,
+            "--duration-s",
+            "22",
+            "--mpc-xy-vel-max",
+            "25",
+            "--wait-arm-s",
+            "60",
+            "--out",
+            sim_out.to_str().expect("utf-8"),
+            "--no-mcap",
+        ],
+    );
+    // The ground station: watches the autopilot's clock and arming, and
+    // sends the pilot's two mode changes (PX4 main modes 3 POSCTL, 6 OFFBOARD).
+    let mut decoder = Decoder::new();
+    let mut enc = Encoder::new(255, 190);
+    let mut buf = [0u8; 65536];
+    let (mut armed_at_s, mut sent) = (None::<f64>, 0);
+    let t0 = std::time::Instant::now();
+    while sim.try_wait().expect("try_wait").is_none() && t0.elapsed() < Duration::from_secs(90) {
+        let Ok((n, from)) = gcs.recv_from(&mut buf) else {
+            continue;
+        };
+        for f in decoder.decode(&buf[..n], true) {
+            let boot_s = match &f.msg {
+                MavMessage::HEARTBEAT(hb) => {
+                    if armed_at_s.is_none()
+                        && hb
+                            .base_mode
+                            .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
+                    {
+                        armed_at_s = Some(f64::NAN); // the next stamp
+                    }
+                    continue;
+                }
+                MavMessage::LOCAL_POSITION_NED(lp) => f64::from(lp.time_boot_ms) * 1e-3,
+                _ => continue,
+            };
+            if armed_at_s.is_some_and(f64::is_nan) {
+                armed_at_s = Some(boot_s);
+            }
+            let Some(t_arm) = armed_at_s else { continue };
+            let due = [(12.0, 3.0f32), (15.0, 6.0)];
+            if sent < due.len() && boot_s >= t_arm + due[sent].0 {
+                let cmd = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                    param1: 1.0, // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+                    param2: due[sent].1,
+                    param3: 0.0,
+                    param4: 0.0,
+                    param5: 0.0,
+                    param6: 0.0,
+                    param7: 0.0,
+                    command: MavCmd::MAV_CMD_DO_SET_MODE,
+                    target_system: 1,
+                    target_component: 1,
+                    confirmation: 0,
+                });
+                let mut out = Vec::new();
+                enc.encode_into(&cmd, &mut out);
+                gcs.send_to(&out, from).expect("send the mode change");
+                sent += 1;
+            }
+        }
+    }
+    let st = wait_bounded(&mut sim, Duration::from_secs(60), "sim");
+    let sim_err = read(&dir, "sim.err");
+    assert!(st.success(), "sim failed: {sim_err}");
+    let st = wait_bounded(&mut fly, Duration::from_secs(30), "fly");
+    let fly_err = read(&dir, "fly.err");
+    assert!(st.success(), "fly failed: {fly_err}");
+    assert_eq!(sent, 2, "both mode changes sent");
+    let metrics: Value = serde_json::from_str(&read(&sim_out, "metrics.json")).expect("metrics");
+    let summary: Value =
+        serde_json::from_str(&read(&fly_out, "fly-summary.json")).expect("fly-summary.json");
+    eprintln!(
+        "takeover: {} (min clearance {:.2} m); fly stop: {}; sim events:\n{sim_err}",
+        metrics["outcome"],
+        metrics["min_clearance_m"].as_f64().unwrap_or(f64::INFINITY),
+        summary["stop_reason"]
+    );
+    assert!(
+        summary["stop_reason"]
+            .as_str()
+            .is_some_and(|r| r.contains("left the commanded mode")),
+        "{}",
+        summary["stop_reason"]
+    );
+    assert!(sim_err.contains("-> POSCTL (commanded)"), "{sim_err}");
+    assert!(sim_err.contains("OFFBOARD refused"), "{sim_err}");
+    assert_eq!(metrics["collided"], Value::Bool(false), "{sim_err}");
+    // Engaged from the climb to the takeover, about 12 s of autopilot time.
+    let engaged = summary["engaged_s"].as_f64().expect("engaged_s");
+    assert!((10.0..=13.5).contains(&engaged), "engaged {engaged} s");
+}

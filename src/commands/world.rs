@@ -35,16 +35,9 @@ pub struct WorldArgs {
     /// Rate asked of the autopilot for LOCAL_POSITION_NED and ATTITUDE, Hz.
     #[arg(long, default_value_t = 50.0, value_name = "HZ")]
     pub state_rate_hz: f64,
-    /// 3-D lidar: send every N-th azimuth of its beams.
-    #[arg(long, default_value_t = 2, value_name = "N")]
-    pub points_azimuth_stride: usize,
-    /// 3-D lidar: send every N-th ring of its beams.
-    #[arg(long, default_value_t = 2, value_name = "N")]
-    pub points_ring_stride: usize,
-    /// 3-D lidar: at most this many OBSTACLE_DISTANCE_3D points per second;
-    /// 0 for no limit (a UDP link).
-    #[arg(long, default_value_t = 2000.0, value_name = "N")]
-    pub points_per_second: f64,
+    /// How a 3-D lidar's scans are thinned for the link.
+    #[command(flatten)]
+    pub points: super::PointsArgs,
     /// Give up when the vehicle is not armed within this long, s (wall clock).
     #[arg(long, default_value_t = 300.0, value_name = "S")]
     pub wait_arm_s: f64,
@@ -74,9 +67,9 @@ pub fn run(args: &WorldArgs) -> Result<()> {
         system_id: args.system_id,
         gme_system_id: args.gme_system_id,
         state_rate_hz: args.state_rate_hz,
-        points_azimuth_stride: args.points_azimuth_stride,
-        points_ring_stride: args.points_ring_stride,
-        points_per_second: args.points_per_second,
+        points_azimuth_stride: args.points.azimuth_stride,
+        points_ring_stride: args.points.ring_stride,
+        points_per_second: args.points.per_second,
         wait_arm_s: args.wait_arm_s,
         state_timeout_s: args.state_timeout_s,
         duration_s: args.duration_s,

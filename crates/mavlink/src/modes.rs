@@ -109,3 +109,28 @@ pub fn mode_name(fw: Firmware, custom_mode: u32) -> String {
         },
     }
 }
+
+/// A COMMAND_LONG of `command` with `params` (param1 to param7) to the
+/// component `target_component` of system `target_system`, unconfirmed.
+pub fn command_long(
+    command: mavlink::dialects::ardupilotmega::MavCmd,
+    params: [f32; 7],
+    target_system: u8,
+    target_component: u8,
+) -> mavlink::dialects::ardupilotmega::MavMessage {
+    mavlink::dialects::ardupilotmega::MavMessage::COMMAND_LONG(
+        mavlink::dialects::ardupilotmega::COMMAND_LONG_DATA {
+            param1: params[0],
+            param2: params[1],
+            param3: params[2],
+            param4: params[3],
+            param5: params[4],
+            param6: params[5],
+            param7: params[6],
+            command,
+            target_system,
+            target_component,
+            confirmation: 0,
+        },
+    )
+}

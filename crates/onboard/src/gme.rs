@@ -200,24 +200,10 @@ impl GmeEstimator {
             let n = self.set_aside.len();
             if n >= REACQUIRE_REPORTS && agree(&self.set_aside[n - REACQUIRE_REPORTS..]) {
                 // The GME really is elsewhere: restart on the reports that say so.
-                let again: Vec<GmeReport> = self.set_aside.split_off(n - REACQUIRE_REPORTS);
+                let again = self.set_aside.split_off(n - REACQUIRE_REPORTS);
                 self.set_aside.clear();
-                self.history.clear();
-                let held = self.state.map(|s| s.heading_rad);
-                self.state = None;
-                for r in again {
-                    self.history.push_back(r);
-                    let seeded = self.state.or_else(|| {
-                        held.map(|h| FilterState {
-                            t_s: f64::NAN,
-                            pos_m: DVec3::ZERO,
-                            vel_mps: DVec3::ZERO,
-                            cov: [0.0; 3],
-                            heading_rad: h,
-                        })
-                    });
-                    self.state = Some(self.step(seeded, &r));
-                }
+                self.history = again.into();
+                self.rerun();
             }
             return;
         }

@@ -113,15 +113,12 @@ impl<'a> Face<'a> {
                 alt_m: alt,
             }),
             start_m,
-            thinning: Thinning {
-                azimuth_stride: args.points_azimuth_stride.max(1),
-                ring_stride: args.points_ring_stride.max(1),
-                max_points: if args.points_per_second > 0.0 {
-                    (args.points_per_second / scan_hz).floor().max(1.0) as usize
-                } else {
-                    0
-                },
-            },
+            thinning: Thinning::new(
+                args.points_azimuth_stride,
+                args.points_ring_stride,
+                args.points_per_second,
+                scan_hz,
+            ),
             three_d: scenario.sensor.kind == SensorKind::Lidar,
             wall0: Instant::now(),
             paused: Duration::ZERO,
@@ -403,24 +400,18 @@ impl<'a> Face<'a> {
         let boot_ms = (f64::from(boot_ms) + offset_s * 1000.0).round().max(0.0) as u32;
         let boot_us = (boot_us as f64 + offset_s * 1e6).round().max(0.0) as u64;
         let truth = self.sim.truth();
-        let q = truth.world_from_body;
-        if self.three_d {
-            let pts = sensors::thin_scan(scan, q, &self.thinning);
-            for m in sensors::obstacle_distance_3d(&pts, scan.max_range_m, boot_ms) {
-                self.push(&m);
-            }
-        } else {
-            let vertical = sensors::vertical_distance_sensors(
-                self.sim.world(),
-                truth.pos_m,
-                q,
-                scan.max_range_m,
-                boot_ms,
-            );
-            for m in vertical {
-                self.push(&m);
-            }
-            self.push(&sensors::obstacle_distance(scan, q, boot_us));
+        let msgs = sensors::scan_messages(
+            scan,
+            self.sim.world(),
+            truth.pos_m,
+            truth.world_from_body,
+            self.three_d,
+            &self.thinning,
+            boot_ms,
+            boot_us,
+        );
+        for m in &msgs {
+            self.push(m);
         }
     }
 

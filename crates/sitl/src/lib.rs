@@ -148,6 +148,28 @@ pub struct SimOutcome {
     pub wall_s: f64,
 }
 
+/// Checks `--points-azimuth-stride` and `--points-ring-stride`: at least 1.
+pub(crate) fn check_strides(azimuth: usize, ring: usize) -> Result<(), SimFaceError> {
+    if azimuth == 0 || ring == 0 {
+        return Err(SimFaceError::Setting(format!(
+            "--points-azimuth-stride and --points-ring-stride must be at least 1, got {azimuth} and {ring}"
+        )));
+    }
+    Ok(())
+}
+
+/// Checks that each named setting is a positive number.
+pub(crate) fn check_positive(settings: &[(&str, f64)]) -> Result<(), SimFaceError> {
+    for (name, v) in settings {
+        if !(v.is_finite() && *v > 0.0) {
+            return Err(SimFaceError::Setting(format!(
+                "{name} must be positive, got {v}"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Runs `scenario` as a PX4-like (or ArduCopter-like) autopilot on the MAVLink link `args.mavlink`.
 pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, SimFaceError> {
     let vehicle_only;
@@ -169,24 +191,13 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
             args.speed_factor
         )));
     }
-    if args.points_azimuth_stride == 0 || args.points_ring_stride == 0 {
-        return Err(SimFaceError::Setting(format!(
-            "--points-azimuth-stride and --points-ring-stride must be at least 1, got {} and {}",
-            args.points_azimuth_stride, args.points_ring_stride
-        )));
-    }
-    for (name, v) in [
+    check_strides(args.points_azimuth_stride, args.points_ring_stride)?;
+    check_positive(&[
         ("--of-loss-s", args.of_loss_s),
         ("--mpc-xy-vel-max", args.xy_vel_max_mps),
         ("--state-rate-hz", args.state_rate_hz),
         ("--wait-arm-s", args.wait_arm_s),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(SimFaceError::Setting(format!(
-                "{name} must be positive, got {v}"
-            )));
-        }
-    }
+    ])?;
     if !args.sender_clock_offset_s.is_finite() || args.sender_clock_offset_s.abs() > 3600.0 {
         return Err(SimFaceError::Setting(format!(
             "--sender-clock-offset-s must be within an hour of the autopilot's clock, got {}",

@@ -150,6 +150,54 @@ pub struct Thinning {
     pub max_points: usize,
 }
 
+impl Thinning {
+    /// Every `azimuth_stride`-th azimuth and `ring_stride`-th ring (at least
+    /// 1 each), at most `points_per_second` points a second at `scan_hz`
+    /// scans a second (0: no limit).
+    pub fn new(
+        azimuth_stride: usize,
+        ring_stride: usize,
+        points_per_second: f64,
+        scan_hz: f64,
+    ) -> Thinning {
+        Thinning {
+            azimuth_stride: azimuth_stride.max(1),
+            ring_stride: ring_stride.max(1),
+            max_points: if points_per_second > 0.0 {
+                (points_per_second / scan_hz.max(1e-3)).floor().max(1.0) as usize
+            } else {
+                0
+            },
+        }
+    }
+}
+
+/// The messages of one scan as an autopilot forwards its range sensor,
+/// stamped `boot_ms` / `boot_us` of the sender's clock: a 3-D lidar's
+/// thinned OBSTACLE_DISTANCE_3D points (`three_d`), else the upward and
+/// downward DISTANCE_SENSORs (cast in `world` from `pos_m`) and the ring's
+/// OBSTACLE_DISTANCE.
+#[allow(clippy::too_many_arguments)]
+pub fn scan_messages(
+    scan: &LidarScan,
+    world: &World,
+    pos_m: DVec3,
+    world_from_body: DQuat,
+    three_d: bool,
+    thinning: &Thinning,
+    boot_ms: u32,
+    boot_us: u64,
+) -> Vec<MavMessage> {
+    if three_d {
+        let pts = thin_scan(scan, world_from_body, thinning);
+        return obstacle_distance_3d(&pts, scan.max_range_m, boot_ms);
+    }
+    let mut out: Vec<MavMessage> =
+        vertical_distance_sensors(world, pos_m, world_from_body, scan.max_range_m, boot_ms).into();
+    out.push(obstacle_distance(scan, world_from_body, boot_us));
+    out
+}
+
 /// The points of a 3-D scan to send, relative to the drone in the FLU body
 /// frame, m: the returns of the kept lattice of beams, without the ground
 /// except where it touches an obstacle in the lattice, at most

@@ -33,14 +33,14 @@ use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
 use escapefield_vehicle::RigidBodyState;
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
-    MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType, COMMAND_LONG_DATA,
+    MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType,
 };
 
 use super::outbox::Outbox;
 use super::sensors::{self, Thinning};
 use super::telemetry;
-use super::SimFaceError;
-use escapefield_mavlink::modes::COMP_ID_AUTOPILOT;
+use super::{check_positive, check_strides, SimFaceError};
+use escapefield_mavlink::modes::{command_long, COMP_ID_AUTOPILOT};
 
 /// Component id of the simulated range sensor (MAV_COMP_ID_PERIPHERAL): it
 /// is a peripheral of the vehicle, so its messages carry the vehicle's system id.
@@ -148,23 +148,12 @@ fn check(scenario: &Scenario, args: &WorldOptions) -> Result<(), SimFaceError> {
     if scenario.sensor.kind == SensorKind::Oracle {
         return Err(SimFaceError::Oracle(scenario.name.clone()));
     }
-    if args.points_azimuth_stride == 0 || args.points_ring_stride == 0 {
-        return Err(SimFaceError::Setting(format!(
-            "--points-azimuth-stride and --points-ring-stride must be at least 1, got {} and {}",
-            args.points_azimuth_stride, args.points_ring_stride
-        )));
-    }
-    for (name, v) in [
+    check_strides(args.points_azimuth_stride, args.points_ring_stride)?;
+    check_positive(&[
         ("--state-rate-hz", args.state_rate_hz),
         ("--wait-arm-s", args.wait_arm_s),
         ("--state-timeout-s", args.state_timeout_s),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(SimFaceError::Setting(format!(
-                "{name} must be positive, got {v}"
-            )));
-        }
-    }
+    ])?;
     if !(args.points_per_second.is_finite() && args.points_per_second >= 0.0) {
         return Err(SimFaceError::Setting(format!(
             "--points-per-second must be 0 or more, got {}",
@@ -276,15 +265,12 @@ impl<'a> Around<'a> {
             decoder: Decoder::new(),
             sim,
             start_m,
-            thinning: Thinning {
-                azimuth_stride: args.points_azimuth_stride.max(1),
-                ring_stride: args.points_ring_stride.max(1),
-                max_points: if args.points_per_second > 0.0 {
-                    (args.points_per_second / scan_hz).floor().max(1.0) as usize
-                } else {
-                    0
-                },
-            },
+            thinning: Thinning::new(
+                args.points_azimuth_stride,
+                args.points_ring_stride,
+                args.points_per_second,
+                scan_hz,
+            ),
             three_d: scenario.sensor.kind == SensorKind::Lidar,
             frame: Frame0 {
                 origin: None,
@@ -338,19 +324,7 @@ impl<'a> Around<'a> {
 
     /// Sends a command to the autopilot.
     fn command(&mut self, command: MavCmd, params: [f32; 7]) {
-        let msg = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: params[0],
-            param2: params[1],
-            param3: params[2],
-            param4: params[3],
-            param5: params[4],
-            param6: params[5],
-            param7: params[6],
-            command,
-            target_system: self.args.system_id,
-            target_component: COMP_ID_AUTOPILOT,
-            confirmation: 0,
-        });
+        let msg = command_long(command, params, self.args.system_id, COMP_ID_AUTOPILOT);
         self.requests
             .push(std::slice::from_mut(&mut self.autopilot), &msg, false);
     }
@@ -658,24 +632,18 @@ impl<'a> Around<'a> {
         let boot_ms = (boot_s * 1000.0).round().max(0.0) as u32;
         let boot_us = (boot_s * 1e6).round().max(0.0) as u64;
         let truth = self.sim.truth();
-        let q = truth.world_from_body;
-        if self.three_d {
-            let pts = sensors::thin_scan(scan, q, &self.thinning);
-            for m in sensors::obstacle_distance_3d(&pts, scan.max_range_m, boot_ms) {
-                self.send(&m, false);
-            }
-        } else {
-            let vertical = sensors::vertical_distance_sensors(
-                self.sim.world(),
-                truth.pos_m,
-                q,
-                scan.max_range_m,
-                boot_ms,
-            );
-            for m in vertical {
-                self.send(&m, false);
-            }
-            self.send(&sensors::obstacle_distance(scan, q, boot_us), false);
+        let msgs = sensors::scan_messages(
+            scan,
+            self.sim.world(),
+            truth.pos_m,
+            truth.world_from_body,
+            self.three_d,
+            &self.thinning,
+            boot_ms,
+            boot_us,
+        );
+        for m in &msgs {
+            self.send(m, false);
         }
     }
 

@@ -33,8 +33,8 @@ use escapefield_onboard::types::{Setpoint, VehicleLimits, VehicleState};
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavFrame, MavLandedState, MavMessage, MavModeFlag, MavResult, MavState,
-    MavType, PositionTargetTypemask, COMMAND_LONG_DATA, HEARTBEAT_DATA, PARAM_REQUEST_READ_DATA,
-    PARAM_VALUE_DATA, SET_POSITION_TARGET_LOCAL_NED_DATA,
+    MavType, PositionTargetTypemask, HEARTBEAT_DATA, PARAM_REQUEST_READ_DATA, PARAM_VALUE_DATA,
+    SET_POSITION_TARGET_LOCAL_NED_DATA,
 };
 
 use crate::codec::{Decoder, Encoder, Frame};
@@ -334,19 +334,12 @@ impl<'a> Fly<'a> {
 
     fn command(&mut self, command: MavCmd, params: [f32; 7]) {
         let Some(ap) = self.ap else { return };
-        self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: params[0],
-            param2: params[1],
-            param3: params[2],
-            param4: params[3],
-            param5: params[4],
-            param6: params[5],
-            param7: params[6],
+        self.send(&crate::modes::command_long(
             command,
-            target_system: ap.system_id,
-            target_component: ap.component_id,
-            confirmation: 0,
-        }));
+            params,
+            ap.system_id,
+            ap.component_id,
+        ));
     }
 
     /// Sends `sp` as SET_POSITION_TARGET_LOCAL_NED (NED, velocity only or with a
