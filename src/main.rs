@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand};
+use commands::Diverged;
 use escapefield_onboard::planner::PlannerKind;
 
 /// Prints a line to stdout; a closed stdout (`escapefield ... | head`) is not an error.
@@ -70,18 +71,6 @@ enum Command {
 /// Exit status of `run` when the simulation diverged (its state went NaN or
 /// infinite): a failure of the simulation, distinct from bad input (1).
 const EXIT_DIVERGED: u8 = 3;
-
-/// A run whose simulation diverged: its outputs are written, the status says so.
-#[derive(Debug)]
-struct Diverged;
-
-impl std::fmt::Display for Diverged {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("the simulation diverged (a NaN or infinite state); the run stopped there")
-    }
-}
-
-impl std::error::Error for Diverged {}
 
 fn main() -> ExitCode {
     match run() {
@@ -173,15 +162,7 @@ fn run_scenario(path: &Path, planner: &str, out: Option<&Path>, mcap: bool) -> R
     let dir = out
         .map(Path::to_path_buf)
         .unwrap_or_else(|| Path::new("out").join(&scenario.name).join(kind.name()));
-    let metrics = escapefield_eval::write_run_outputs(&log, &dir)
-        .with_context(|| format!("writing the outputs to {}", dir.display()))?;
-    if mcap {
-        escapefield_eval::write_run_mcap(&log, &dir.join("run.mcap"))?;
-    }
-    say!("{}", escapefield_eval::summary_text(&log, &metrics));
+    let metrics = commands::write_run(&log, &dir, mcap)?;
     say!("written to {}", dir.display());
-    if metrics.diverged {
-        return Err(Diverged.into());
-    }
-    Ok(())
+    commands::diverged_is_failure(&metrics)
 }

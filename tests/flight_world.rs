@@ -13,6 +13,20 @@ use serde_json::Value;
 
 use support::{free_udp_port, read, repo, scratch, spawn, wait_bounded};
 
+/// Starts `world SCENARIO --mavlink MAVLINK --out OUT` with `extra`.
+fn spawn_world(
+    dir: &std::path::Path,
+    scenario: &str,
+    mavlink: &str,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Child {
+    let out = out.to_str().expect("utf-8 path");
+    let mut args = vec!["world", scenario, "--mavlink", mavlink, "--out", out];
+    args.extend_from_slice(extra);
+    spawn(dir, "world", &args)
+}
+
 fn metrics(dir: &std::path::Path) -> Value {
     serde_json::from_str(&read(dir, "metrics.json")).expect("metrics.json")
 }
@@ -60,18 +74,14 @@ fn exp1_around_a_vehicle_only_autopilot_is_avoided_on_the_worlds_data() {
             "--arm-and-takeoff",
         ],
     );
-    let mut world = spawn(
+    let mut world = spawn_world(
         &dir,
-        "world",
+        scenario,
+        &gcs_in,
+        &world_out,
         &[
-            "world",
-            scenario,
-            "--mavlink",
-            &gcs_in,
             "--companion",
             &fly_to,
-            "--out",
-            world_out.to_str().expect("utf-8 path"),
             "--wait-arm-s",
             "60",
             "--points-azimuth-stride",
@@ -175,21 +185,12 @@ fn ardupilot_state_that_stops_early_fails_the_world_run_and_keeps_its_outputs() 
     let world_out = dir.join("world");
     let gcs_in = format!("udpin:127.0.0.1:{port}");
     let gcs_to = format!("udpout:127.0.0.1:{port}");
-    let mut world = spawn(
+    let mut world = spawn_world(
         &dir,
-        "world",
-        &[
-            "world",
-            scenario,
-            "--mavlink",
-            &gcs_in,
-            "--out",
-            world_out.to_str().expect("utf-8 path"),
-            "--wait-arm-s",
-            "30",
-            "--state-timeout-s",
-            "1",
-        ],
+        scenario,
+        &gcs_in,
+        &world_out,
+        &["--wait-arm-s", "30", "--state-timeout-s", "1"],
     );
     std::thread::sleep(Duration::from_millis(300));
     let sim_out = dir.join("sim");
@@ -239,19 +240,12 @@ fn with_no_autopilot_world_gives_up_naming_what_it_waited_for() {
     let scenario = repo().join("scenarios/paper/exp1-shapes.toml");
     let port = free_udp_port();
     let out = dir.join("world");
-    let mut world = spawn(
+    let mut world = spawn_world(
         &dir,
-        "world",
-        &[
-            "world",
-            scenario.to_str().expect("utf-8 path"),
-            "--mavlink",
-            &format!("udpin:127.0.0.1:{port}"),
-            "--out",
-            out.to_str().expect("utf-8 path"),
-            "--wait-arm-s",
-            "1",
-        ],
+        scenario.to_str().expect("utf-8 path"),
+        &format!("udpin:127.0.0.1:{port}"),
+        &out,
+        &["--wait-arm-s", "1"],
     );
     let st = wait_bounded(&mut world, Duration::from_secs(20), "world");
     assert!(!st.success());

@@ -61,21 +61,8 @@ fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> 
     let sim_out = dir.join("sim");
     let cfg = dir.join("fly.toml");
     std::fs::write(&cfg, support::FLY_GRID_AS_RUN).expect("write fly.toml");
-    let mut fly_args = vec![
-        "fly",
-        "--connect",
-        &fly_url,
-        "--arm-and-takeoff",
-        "--wait-s",
-        "60",
-        "--out",
-        fly_out.to_str().expect("utf-8"),
-        "--no-mcap",
-    ];
-    if as_run {
-        fly_args.extend(["--config", cfg.to_str().expect("utf-8")]);
-    }
-    let mut fly = spawn(&dir, "fly", &fly_args);
+    let config = ["--config", cfg.to_str().expect("utf-8")];
+    let mut fly = spawn_fly(&dir, &fly_url, &fly_out, if as_run { &config } else { &[] });
     std::thread::sleep(Duration::from_millis(200));
     let scenario = repo().join("scenarios/paper/exp1-shapes.toml");
     let speed = SPEED.to_string();
@@ -128,6 +115,28 @@ fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> 
         sim_err: read(&dir, "sim.err"),
         fly_err,
     }
+}
+
+/// Starts `fly --connect URL --arm-and-takeoff` writing into `out`, with `extra`.
+fn spawn_fly(
+    dir: &std::path::Path,
+    url: &str,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> std::process::Child {
+    let mut args = vec![
+        "fly",
+        "--connect",
+        url,
+        "--arm-and-takeoff",
+        "--wait-s",
+        "60",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--no-mcap",
+    ];
+    args.extend_from_slice(extra);
+    spawn(dir, "fly", &args)
 }
 
 fn assert_completed(f: &Flight, what: &str) {
@@ -328,21 +337,7 @@ fn a_pilot_taking_over_and_handing_back_ends_fly_and_the_vehicle_holds() {
     let gcs_port = gcs.local_addr().expect("addr").port();
     let fly_out = dir.join("fly");
     let sim_out = dir.join("sim");
-    let mut fly = spawn(
-        &dir,
-        "fly",
-        &[
-            "fly",
-            "--connect",
-            &format!("udpin:127.0.0.1:{fly_port}"),
-            "--arm-and-takeoff",
-            "--wait-s",
-            "60",
-            "--out",
-            fly_out.to_str().expect("utf-8"),
-            "--no-mcap",
-        ],
-    );
+    let mut fly = spawn_fly(&dir, &format!("udpin:127.0.0.1:{fly_port}"), &fly_out, &[]);
     std::thread::sleep(Duration::from_millis(200));
     let scenario = repo().join("scenarios/paper/exp1-shapes.toml");
     let speed = SPEED.to_string();

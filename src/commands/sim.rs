@@ -144,9 +144,11 @@ pub fn run(args: &SimArgs) -> Result<()> {
         system_id: args.system_id,
         gme_system_id: args.gme_system_id,
         state_rate_hz: args.state_rate_hz,
-        points_azimuth_stride: args.points.azimuth_stride,
-        points_ring_stride: args.points.ring_stride,
-        points_per_second: args.points.per_second,
+        points: escapefield_sitl::PointsOptions {
+            azimuth_stride: args.points.azimuth_stride,
+            ring_stride: args.points.ring_stride,
+            per_second: args.points.per_second,
+        },
         wait_arm_s: args.wait_arm_s,
         duration_s: args.duration_s,
         lockstep: args.lockstep,
@@ -165,11 +167,7 @@ pub fn run(args: &SimArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name).join("mavlink"));
-    let metrics = escapefield_eval::write_run_outputs(&outcome.log, &dir)?;
-    if !args.no_mcap {
-        escapefield_eval::write_run_mcap(&outcome.log, &dir.join("run.mcap"))?;
-    }
-    say!("{}", escapefield_eval::summary_text(&outcome.log, &metrics));
+    let metrics = super::write_run(&outcome.log, &dir, !args.no_mcap)?;
     let c = &outcome.autopilot;
     let d = &outcome.decode;
     say!(
@@ -186,5 +184,5 @@ pub fn run(args: &SimArgs) -> Result<()> {
         outcome.log.end_s
     );
     say!("written to {}", dir.display());
-    Ok(())
+    super::diverged_is_failure(&metrics)
 }

@@ -67,9 +67,11 @@ pub fn run(args: &WorldArgs) -> Result<()> {
         system_id: args.system_id,
         gme_system_id: args.gme_system_id,
         state_rate_hz: args.state_rate_hz,
-        points_azimuth_stride: args.points.azimuth_stride,
-        points_ring_stride: args.points.ring_stride,
-        points_per_second: args.points.per_second,
+        points: escapefield_sitl::PointsOptions {
+            azimuth_stride: args.points.azimuth_stride,
+            ring_stride: args.points.ring_stride,
+            per_second: args.points.per_second,
+        },
         wait_arm_s: args.wait_arm_s,
         state_timeout_s: args.state_timeout_s,
         duration_s: args.duration_s,
@@ -80,11 +82,7 @@ pub fn run(args: &WorldArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scenario.name).join("world"));
-    let metrics = escapefield_eval::write_run_outputs(&outcome.log, &dir)?;
-    if !args.no_mcap {
-        escapefield_eval::write_run_mcap(&outcome.log, &dir.join("run.mcap"))?;
-    }
-    say!("{}", escapefield_eval::summary_text(&outcome.log, &metrics));
+    let metrics = super::write_run(&outcome.log, &dir, !args.no_mcap)?;
     let d = &outcome.decode;
     say!(
         "mavlink  {} vehicle states taken from boot time {:.3} s; {} frames in, {} malformed, {} unknown; {:.1} s wall for {:.1} s simulated",
@@ -100,5 +98,5 @@ pub fn run(args: &WorldArgs) -> Result<()> {
     if let Some(why) = outcome.cut_short {
         return Err(anyhow!("{why}"));
     }
-    Ok(())
+    super::diverged_is_failure(&metrics)
 }

@@ -191,7 +191,7 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
     for r in &log.rows {
         steps.add(r.planner_step_us);
     }
-    let (failsafe_misses, _) = crate::faults::failsafe_misses(log);
+    let (failsafe_misses, first_miss_s) = crate::faults::failsafe_misses(log);
     RunRecord {
         planner: m.planner.clone(),
         faults: facts.faults.to_string(),
@@ -203,7 +203,7 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
         min_clearance_m: m.min_clearance_m,
         collision_s: m.first_collision_s,
         collision_with: m.collision_with.clone(),
-        collision_cause: crate::faults::collision_cause(log).map(str::to_string),
+        collision_cause: crate::faults::collision_cause(log, first_miss_s).map(str::to_string),
         failsafe_misses,
         path_length_m,
         path_excess_m,

@@ -139,11 +139,11 @@ pub fn failsafe_misses(log: &RunLog) -> (u32, Option<f64>) {
 /// during one or up to 3 s after), a GME report outage (`gme-outage`), a
 /// moving obstacle (`mover`), the ground (`ground`), else a still obstacle
 /// under the run's noise and wind (`still-obstacle`). `None` without a
-/// collision.
-pub fn collision_cause(log: &RunLog) -> Option<&'static str> {
+/// collision. `first_miss_s` is the time of the run's first missed
+/// failsafe step ([`failsafe_misses`]).
+pub fn collision_cause(log: &RunLog, first_miss_s: Option<f64>) -> Option<&'static str> {
     let c = log.collision?;
-    let (_, first_miss) = failsafe_misses(log);
-    if first_miss.is_some_and(|t| t <= c.t_s) {
+    if first_miss_s.is_some_and(|t| t <= c.t_s) {
         return Some("failsafe-missed");
     }
     let near = |windows: &[[f64; 2]]| {

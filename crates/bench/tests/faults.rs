@@ -129,7 +129,7 @@ fn a_collision_is_put_down_to_the_first_cause_that_fits() {
             pos_m: DVec3::ZERO,
             with,
         });
-        collision_cause(log)
+        collision_cause(log, failsafe_misses(log).1)
     };
     let still = s
         .obstacles
@@ -182,5 +182,5 @@ fn a_collision_is_put_down_to_the_first_cause_that_fits() {
         Some("failsafe-missed")
     );
     log.collision = None;
-    assert_eq!(collision_cause(&log), None);
+    assert_eq!(collision_cause(&log, failsafe_misses(&log).1), None);
 }

@@ -135,7 +135,8 @@ pub struct GmeEstimator {
     cfg: GmeEstimatorConfig,
     history: VecDeque<GmeReport>,
     state: Option<FilterState>,
-    /// The reports set aside by the outlier gate since the last one taken.
+    /// The newest (at most [`REACQUIRE_REPORTS`]) reports set aside by the
+    /// outlier gate since the last one taken.
     set_aside: Vec<GmeReport>,
     outliers: u64,
 }
@@ -197,6 +198,10 @@ impl GmeEstimator {
         if self.is_outlier(&report) {
             self.outliers += 1;
             self.set_aside.push(report);
+            if self.set_aside.len() > REACQUIRE_REPORTS {
+                // Only the newest few can restart the filter: a flood is not kept.
+                self.set_aside.remove(0);
+            }
             let n = self.set_aside.len();
             if n >= REACQUIRE_REPORTS && agree(&self.set_aside[n - REACQUIRE_REPORTS..]) {
                 // The GME really is elsewhere: restart on the reports that say so.

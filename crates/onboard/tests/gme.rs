@@ -338,3 +338,27 @@ fn a_gme_that_really_jumped_is_followed_after_three_agreeing_reports() {
     assert!((e.pos_m - truth(3.9)).length() < 2.0, "{:?}", e.pos_m);
     assert!(!e.stale);
 }
+
+/// Within the gate's 1 s (`outlier_gate_fresh_s`) of the last report taken,
+/// a flood of reports that agree with nothing is set aside, however long
+/// (past it the gate opens: docs/method.md, "GME outliers").
+#[test]
+fn a_flood_of_reports_that_agree_with_nothing_is_set_aside() {
+    let truth = |t: f64| DVec3::new(10.0 * t, 0.0, 0.0);
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    for r in reports_of(truth, 10) {
+        est.push(r);
+    }
+    // 900 reports 1 ms apart, 100 m off the GME on alternate sides.
+    for k in 0..900 {
+        let t = 2.7 + 0.001 * (k + 1) as f64;
+        let side = if k % 2 == 0 { 1.0 } else { -1.0 };
+        est.push(GmeReport {
+            t_s: t,
+            pos_m: truth(t) + DVec3::new(0.0, 100.0 * side, 0.0),
+        });
+    }
+    assert_eq!(est.outliers(), 900);
+    let e = est.estimate(3.6);
+    assert!((e.pos_m - truth(3.6)).length() < 0.5, "{:?}", e.pos_m);
+}

@@ -7,7 +7,6 @@
 
 use std::time::Instant;
 
-use escapefield_onboard::follow::follow_point;
 use escapefield_onboard::gme::GmeReport;
 use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
 use escapefield_onboard::planner::{Planner, PlannerKind};
@@ -107,25 +106,14 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
                   out: &escapefield_onboard::planner::PlanOutput,
                   shield: escapefield_onboard::pilot::ShieldAction,
                   planner_step_us: f64| {
-        let truth = sim.truth();
-        let g = sim.gme_state();
         LogRow {
-            t_s: sim.t_s(),
-            pos_m: truth.pos_m,
-            vel_mps: truth.vel_mps,
-            yaw_rad: sim.yaw_rad(),
-            cmd_vel_mps: out.setpoint.vel_mps,
             forces: out.forces,
             escape_case: out.escape_case,
             escape_side: out.escape_side,
             status: out.status,
             shield,
-            gme_pos_m: g.pos_m,
-            gme_vel_mps: g.vel_mps,
-            gme_heading_rad: g.heading_rad,
-            follow_m: follow_point(g.pos_m, g.heading_rad, scenario.follow.offset_m),
-            clearance_m: sim.take_min_clearance(),
             planner_step_us,
+            ..sim.log_row(out.setpoint.vel_mps)
         }
     };
 

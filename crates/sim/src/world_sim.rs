@@ -3,6 +3,7 @@
 //! collision and clearance bookkeeping. [`crate::run`] drives it with the
 //! on-board planners; a MAVLink face can drive it with external setpoints.
 
+use escapefield_onboard::follow::follow_point;
 use escapefield_onboard::perception::{ExactObstacle, LidarScan};
 use escapefield_scenario::{in_windows, Dynamics, Scenario, SensorKind};
 use escapefield_sensor::{oracle_obstacles, Lidar};
@@ -16,7 +17,7 @@ use escapefield_world::wind::Wind;
 use escapefield_world::World;
 use glam::DVec3;
 
-use crate::log::{Collision, CollisionWith, DivergedQuantity, Divergence};
+use crate::log::{Collision, CollisionWith, DivergedQuantity, Divergence, LogRow};
 
 /// The physics step, s (500 Hz: the quadrotor's attitude loop runs every second step).
 pub const PHYSICS_DT_S: f64 = 0.002;
@@ -166,6 +167,33 @@ impl Simulation {
     pub fn yaw_rad(&self) -> f64 {
         self.external
             .map_or_else(|| self.vehicle.yaw_rad(), |(_, y)| y)
+    }
+
+    /// The log row of now with the command `cmd_vel_mps` (m/s, ENU) in
+    /// force; it takes the clearance minimum since the last row. The
+    /// planner's columns are empty (no forces, following, a zero step
+    /// time): a planner's loop fills them in.
+    pub fn log_row(&mut self, cmd_vel_mps: DVec3) -> LogRow {
+        let truth = self.truth();
+        let g = self.gme_state();
+        LogRow {
+            t_s: self.t_s(),
+            pos_m: truth.pos_m,
+            vel_mps: truth.vel_mps,
+            yaw_rad: self.yaw_rad(),
+            cmd_vel_mps,
+            forces: Default::default(),
+            escape_case: Default::default(),
+            escape_side: Default::default(),
+            status: Default::default(),
+            shield: Default::default(),
+            gme_pos_m: g.pos_m,
+            gme_vel_mps: g.vel_mps,
+            gme_heading_rad: g.heading_rad,
+            follow_m: follow_point(g.pos_m, g.heading_rad, self.scenario.follow.offset_m),
+            clearance_m: self.take_min_clearance(),
+            planner_step_us: 0.0,
+        }
     }
 
     /// The GME's true state now.

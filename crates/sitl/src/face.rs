@@ -5,13 +5,10 @@
 use std::time::{Duration, Instant};
 
 use escapefield_mavlink::frames::enu_to_ned;
-use escapefield_onboard::follow::follow_point;
 use escapefield_onboard::perception::LidarScan;
-use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
 use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_sim::log::{LogRow, RunLog};
 use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
-use escapefield_vehicle::VelocityCommand;
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavFrame, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
@@ -113,12 +110,7 @@ impl<'a> Face<'a> {
                 alt_m: alt,
             }),
             start_m,
-            thinning: Thinning::new(
-                args.points_azimuth_stride,
-                args.points_ring_stride,
-                args.points_per_second,
-                scan_hz,
-            ),
+            thinning: args.points.thinning(scan_hz),
             three_d: scenario.sensor.kind == SensorKind::Lidar,
             wall0: Instant::now(),
             paused: Duration::ZERO,
@@ -399,12 +391,9 @@ impl<'a> Face<'a> {
         let offset_s = self.args.sender_clock_offset_s;
         let boot_ms = (f64::from(boot_ms) + offset_s * 1000.0).round().max(0.0) as u32;
         let boot_us = (boot_us as f64 + offset_s * 1e6).round().max(0.0) as u64;
-        let truth = self.sim.truth();
         let msgs = sensors::scan_messages(
             scan,
-            self.sim.world(),
-            truth.pos_m,
-            truth.world_from_body,
+            &self.sim,
             self.three_d,
             &self.thinning,
             boot_ms,
@@ -580,30 +569,6 @@ impl<'a> Face<'a> {
         }
     }
 
-    /// The log row of now, with the command in force.
-    fn row(&mut self, cmd: &VelocityCommand) -> LogRow {
-        let truth = self.sim.truth();
-        let g = self.sim.gme_state();
-        LogRow {
-            t_s: self.sim.t_s(),
-            pos_m: truth.pos_m,
-            vel_mps: truth.vel_mps,
-            yaw_rad: self.sim.yaw_rad(),
-            cmd_vel_mps: cmd.vel_mps,
-            forces: Forces::default(),
-            escape_case: EscapeCase::None,
-            escape_side: Side::None,
-            status: Status::Following,
-            shield: Default::default(),
-            gme_pos_m: g.pos_m,
-            gme_vel_mps: g.vel_mps,
-            gme_heading_rad: g.heading_rad,
-            follow_m: follow_point(g.pos_m, g.heading_rad, self.scenario.follow.offset_m),
-            clearance_m: self.sim.take_min_clearance(),
-            planner_step_us: 0.0,
-        }
-    }
-
     /// One physics step under the mode's command; false at the end of the
     /// scenario or at its first collision.
     fn step(&mut self) -> bool {
@@ -613,14 +578,14 @@ impl<'a> Face<'a> {
             .velocity_command(self.boot_s(), truth.pos_m, self.sim.yaw_rad());
         let k = self.sim.steps();
         if k.is_multiple_of(self.plan_every) {
-            let r = self.row(&command);
+            let r = self.sim.log_row(command.vel_mps);
             self.rows.push(r);
         }
         if k >= self.total_steps {
             return false;
         }
         if self.sim.step(&command).is_some() {
-            let r = self.row(&command);
+            let r = self.sim.log_row(command.vel_mps);
             self.rows.push(r);
             if let Some(c) = self.sim.collision() {
                 let e = format!("collision at t = {:.2} s with {:?}", c.t_s, c.with);

@@ -35,6 +35,7 @@ use autopilot::AutopilotCounters;
 use escapefield_mavlink::codec::DecodeCounters;
 use escapefield_mavlink::link::{Link, LinkError};
 pub use escapefield_mavlink::modes::Firmware;
+pub use sensors::PointsOptions;
 
 /// The settings of `escapefield sim SCENARIO --mavlink URL` (the binary's
 /// command line fills them; see its `--help` for the defaults).
@@ -66,14 +67,8 @@ pub struct SimOptions {
     pub gme_system_id: u8,
     /// Rate of LOCAL_POSITION_NED and ATTITUDE, Hz.
     pub state_rate_hz: f64,
-    /// 3-D lidar: send every N-th azimuth of its beams.
-    pub points_azimuth_stride: usize,
-    /// 3-D lidar: send every N-th ring of its beams.
-    pub points_ring_stride: usize,
-    /// 3-D lidar: at most this many OBSTACLE_DISTANCE_3D points per second
-    /// (the default fits a 921600 baud telemetry link beside the state
-    /// stream); 0 for no limit (a UDP link).
-    pub points_per_second: f64,
+    /// How a 3-D lidar's scans are thinned for the link.
+    pub points: PointsOptions,
     /// Give up when nothing has armed the vehicle within this long, s (wall clock).
     pub wait_arm_s: f64,
     /// Simulated duration after arming, s (default: the scenario's `duration_s`).
@@ -148,16 +143,6 @@ pub struct SimOutcome {
     pub wall_s: f64,
 }
 
-/// Checks `--points-azimuth-stride` and `--points-ring-stride`: at least 1.
-pub(crate) fn check_strides(azimuth: usize, ring: usize) -> Result<(), SimFaceError> {
-    if azimuth == 0 || ring == 0 {
-        return Err(SimFaceError::Setting(format!(
-            "--points-azimuth-stride and --points-ring-stride must be at least 1, got {azimuth} and {ring}"
-        )));
-    }
-    Ok(())
-}
-
 /// Checks that each named setting is a positive number.
 pub(crate) fn check_positive(settings: &[(&str, f64)]) -> Result<(), SimFaceError> {
     for (name, v) in settings {
@@ -191,7 +176,7 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
             args.speed_factor
         )));
     }
-    check_strides(args.points_azimuth_stride, args.points_ring_stride)?;
+    args.points.check()?;
     check_positive(&[
         ("--of-loss-s", args.of_loss_s),
         ("--mpc-xy-vel-max", args.xy_vel_max_mps),

@@ -4,6 +4,7 @@
 //! thinned to a beam lattice and a points-per-scan budget.
 
 use escapefield_onboard::perception::LidarScan;
+use escapefield_sim::Simulation;
 use escapefield_world::World;
 use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
@@ -150,21 +151,47 @@ pub struct Thinning {
     pub max_points: usize,
 }
 
-impl Thinning {
-    /// Every `azimuth_stride`-th azimuth and `ring_stride`-th ring (at least
-    /// 1 each), at most `points_per_second` points a second at `scan_hz`
-    /// scans a second (0: no limit).
-    pub fn new(
-        azimuth_stride: usize,
-        ring_stride: usize,
-        points_per_second: f64,
-        scan_hz: f64,
-    ) -> Thinning {
+/// How a 3-D lidar's scans are to be thinned for the link, as the command
+/// line gives it (`--points-azimuth-stride`, `--points-ring-stride`,
+/// `--points-per-second`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointsOptions {
+    /// Send every N-th azimuth of the lidar's beams.
+    pub azimuth_stride: usize,
+    /// Send every N-th ring of its beams.
+    pub ring_stride: usize,
+    /// At most this many OBSTACLE_DISTANCE_3D points per second (the
+    /// default 2000 fits a 921600 baud telemetry link beside the state
+    /// stream); 0 for no limit (a UDP link).
+    pub per_second: f64,
+}
+
+impl PointsOptions {
+    /// Strides of at least 1, a points budget of 0 or more.
+    pub fn check(&self) -> Result<(), crate::SimFaceError> {
+        if self.azimuth_stride == 0 || self.ring_stride == 0 {
+            return Err(crate::SimFaceError::Setting(format!(
+                "--points-azimuth-stride and --points-ring-stride must be at least 1, got {} and {}",
+                self.azimuth_stride, self.ring_stride
+            )));
+        }
+        if !(self.per_second.is_finite() && self.per_second >= 0.0) {
+            return Err(crate::SimFaceError::Setting(format!(
+                "--points-per-second must be 0 or more, got {}",
+                self.per_second
+            )));
+        }
+        Ok(())
+    }
+
+    /// The thinning of a lidar scanning `scan_hz` times a second: the
+    /// strides (at least 1) and the budget per scan (0: no limit).
+    pub fn thinning(&self, scan_hz: f64) -> Thinning {
         Thinning {
-            azimuth_stride: azimuth_stride.max(1),
-            ring_stride: ring_stride.max(1),
-            max_points: if points_per_second > 0.0 {
-                (points_per_second / scan_hz.max(1e-3)).floor().max(1.0) as usize
+            azimuth_stride: self.azimuth_stride.max(1),
+            ring_stride: self.ring_stride.max(1),
+            max_points: if self.per_second > 0.0 {
+                (self.per_second / scan_hz.max(1e-3)).floor().max(1.0) as usize
             } else {
                 0
             },
@@ -172,29 +199,28 @@ impl Thinning {
     }
 }
 
-/// The messages of one scan as an autopilot forwards its range sensor,
-/// stamped `boot_ms` / `boot_us` of the sender's clock: a 3-D lidar's
-/// thinned OBSTACLE_DISTANCE_3D points (`three_d`), else the upward and
-/// downward DISTANCE_SENSORs (cast in `world` from `pos_m`) and the ring's
-/// OBSTACLE_DISTANCE.
-#[allow(clippy::too_many_arguments)]
+/// The messages of one scan as an autopilot forwards its range sensor, from
+/// the vehicle's pose in `sim`, stamped `boot_ms` / `boot_us` of the
+/// sender's clock: a 3-D lidar's thinned OBSTACLE_DISTANCE_3D points
+/// (`three_d`), else the upward and downward DISTANCE_SENSORs and the
+/// ring's OBSTACLE_DISTANCE.
 pub fn scan_messages(
     scan: &LidarScan,
-    world: &World,
-    pos_m: DVec3,
-    world_from_body: DQuat,
+    sim: &Simulation,
     three_d: bool,
     thinning: &Thinning,
     boot_ms: u32,
     boot_us: u64,
 ) -> Vec<MavMessage> {
+    let truth = sim.truth();
+    let q = truth.world_from_body;
     if three_d {
-        let pts = thin_scan(scan, world_from_body, thinning);
+        let pts = thin_scan(scan, q, thinning);
         return obstacle_distance_3d(&pts, scan.max_range_m, boot_ms);
     }
     let mut out: Vec<MavMessage> =
-        vertical_distance_sensors(world, pos_m, world_from_body, scan.max_range_m, boot_ms).into();
-    out.push(obstacle_distance(scan, world_from_body, boot_us));
+        vertical_distance_sensors(sim.world(), truth.pos_m, q, scan.max_range_m, boot_ms).into();
+    out.push(obstacle_distance(scan, q, boot_us));
     out
 }
 

@@ -25,8 +25,6 @@ use escapefield_mavlink::codec::{DecodeCounters, Decoder, Encoder, Frame};
 use escapefield_mavlink::frames::{ned_to_enu, world_from_body};
 use escapefield_mavlink::geodetic::{LatLonAlt, LocalOrigin};
 use escapefield_mavlink::link::Link;
-use escapefield_onboard::follow::follow_point;
-use escapefield_onboard::planner::{EscapeCase, Forces, Side, Status};
 use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_sim::log::{LogRow, RunLog};
 use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
@@ -37,9 +35,9 @@ use mavlink::dialects::ardupilotmega::{
 };
 
 use super::outbox::Outbox;
-use super::sensors::{self, Thinning};
+use super::sensors::{self, PointsOptions, Thinning};
 use super::telemetry;
-use super::{check_positive, check_strides, SimFaceError};
+use super::{check_positive, SimFaceError};
 use escapefield_mavlink::modes::{command_long, COMP_ID_AUTOPILOT};
 
 /// Component id of the simulated range sensor (MAV_COMP_ID_PERIPHERAL): it
@@ -66,12 +64,8 @@ pub struct WorldOptions {
     pub gme_system_id: u8,
     /// Rate asked of the autopilot for LOCAL_POSITION_NED and ATTITUDE, Hz.
     pub state_rate_hz: f64,
-    /// 3-D lidar: send every N-th azimuth of its beams.
-    pub points_azimuth_stride: usize,
-    /// 3-D lidar: send every N-th ring of its beams.
-    pub points_ring_stride: usize,
-    /// 3-D lidar: at most this many OBSTACLE_DISTANCE_3D points per second; 0 for no limit.
-    pub points_per_second: f64,
+    /// How a 3-D lidar's scans are thinned for the link.
+    pub points: PointsOptions,
     /// Give up when the vehicle is not armed within this long, s (wall clock).
     pub wait_arm_s: f64,
     /// After the start, end the run (cut short, a failure) when no vehicle
@@ -148,18 +142,12 @@ fn check(scenario: &Scenario, args: &WorldOptions) -> Result<(), SimFaceError> {
     if scenario.sensor.kind == SensorKind::Oracle {
         return Err(SimFaceError::Oracle(scenario.name.clone()));
     }
-    check_strides(args.points_azimuth_stride, args.points_ring_stride)?;
+    args.points.check()?;
     check_positive(&[
         ("--state-rate-hz", args.state_rate_hz),
         ("--wait-arm-s", args.wait_arm_s),
         ("--state-timeout-s", args.state_timeout_s),
     ])?;
-    if !(args.points_per_second.is_finite() && args.points_per_second >= 0.0) {
-        return Err(SimFaceError::Setting(format!(
-            "--points-per-second must be 0 or more, got {}",
-            args.points_per_second
-        )));
-    }
     if let Some(d) = args.duration_s {
         if !(d.is_finite() && d > 0.0 && d <= 3600.0) {
             return Err(SimFaceError::Setting(format!(
@@ -265,12 +253,7 @@ impl<'a> Around<'a> {
             decoder: Decoder::new(),
             sim,
             start_m,
-            thinning: Thinning::new(
-                args.points_azimuth_stride,
-                args.points_ring_stride,
-                args.points_per_second,
-                scan_hz,
-            ),
+            thinning: args.points.thinning(scan_hz),
             three_d: scenario.sensor.kind == SensorKind::Lidar,
             frame: Frame0 {
                 origin: None,
@@ -307,18 +290,12 @@ impl<'a> Around<'a> {
 
     /// Sends range data or a report (from the GME's tracker if `from_gme`).
     fn send(&mut self, msg: &MavMessage, from_gme: bool) {
-        let link = match self.companion.as_mut() {
-            Some(c) => c,
-            None => &mut self.autopilot,
-        };
+        let link = self.companion.as_mut().unwrap_or(&mut self.autopilot);
         self.out.push(std::slice::from_mut(link), msg, from_gme);
     }
 
     fn flush(&mut self) {
-        let link = match self.companion.as_mut() {
-            Some(c) => c,
-            None => &mut self.autopilot,
-        };
+        let link = self.companion.as_mut().unwrap_or(&mut self.autopilot);
         self.out.flush(std::slice::from_mut(link));
     }
 
@@ -631,12 +608,9 @@ impl<'a> Around<'a> {
     fn emit_scan(&mut self, scan: &escapefield_onboard::perception::LidarScan, boot_s: f64) {
         let boot_ms = (boot_s * 1000.0).round().max(0.0) as u32;
         let boot_us = (boot_s * 1e6).round().max(0.0) as u64;
-        let truth = self.sim.truth();
         let msgs = sensors::scan_messages(
             scan,
-            self.sim.world(),
-            truth.pos_m,
-            truth.world_from_body,
+            &self.sim,
             self.three_d,
             &self.thinning,
             boot_ms,
@@ -649,26 +623,7 @@ impl<'a> Around<'a> {
 
     /// The log row of now, with the setpoint the autopilot reports.
     fn row(&mut self) {
-        let truth = self.sim.truth();
-        let g = self.sim.gme_state();
-        let row = LogRow {
-            t_s: self.sim.t_s(),
-            pos_m: truth.pos_m,
-            vel_mps: truth.vel_mps,
-            yaw_rad: self.sim.yaw_rad(),
-            cmd_vel_mps: self.cmd_vel_mps,
-            forces: Forces::default(),
-            escape_case: EscapeCase::None,
-            escape_side: Side::None,
-            status: Status::Following,
-            shield: Default::default(),
-            gme_pos_m: g.pos_m,
-            gme_vel_mps: g.vel_mps,
-            gme_heading_rad: g.heading_rad,
-            follow_m: follow_point(g.pos_m, g.heading_rad, self.scenario.follow.offset_m),
-            clearance_m: self.sim.take_min_clearance(),
-            planner_step_us: 0.0,
-        };
+        let row = self.sim.log_row(self.cmd_vel_mps);
         self.rows.push(row);
     }
 }
