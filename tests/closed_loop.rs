@@ -124,9 +124,22 @@ fn the_one_ring_lidar_takes_experiment_1_sideways_only_without_collision() {
     let m = fly(&with_ring("paper/exp1-shapes.toml"), PlannerKind::Escape);
     assert!(!m.collided, "collided at {:?}", m.first_collision_s);
     assert!(m.completed, "outcome {}", m.outcome);
-    // The ring cannot know how tall the lying cylinder is: never over it.
-    let side = m.obstacles[2].side.as_str();
-    assert!(side == "left" || side == "right", "lying cylinder: {side}");
+    // The ring cannot know how tall the lying cylinder is: never over it, round
+    // one of its ends (12 m from the track) instead. (Its closest approach may
+    // be on the front face, which the drone brakes in front of and slides
+    // along while waiting for the road: the side named by the closest
+    // approach is then "ahead", so the sideways offset is what is checked.)
+    let o = &m.obstacles[2];
+    assert!(
+        !matches!(o.side.as_str(), "over" | "under"),
+        "lying cylinder: {}",
+        o.side.as_str()
+    );
+    assert!(
+        o.max_sideways_offset_m > 12.0 + 0.3,
+        "lying cylinder: {:.2} m sideways while abeam",
+        o.max_sideways_offset_m
+    );
     assert!(
         m.max_up_offset_m < 1.0,
         "climbed {:.2} m",
@@ -325,15 +338,24 @@ fn a_faster_drone_from_behind_is_let_by_with_a_side_step() {
 }
 
 /// The streets issue's block facing the end of a road the GME turns out of:
-/// with `wait_for_the_road` the due side-step waits while a stop short of the
-/// block is still possible, the GME turns meanwhile, and the turn is flown.
-/// (Off by default: docs/method.md, "Wait for the road", says why.)
+/// waiting for the road (on by default), the due side-step waits while a stop
+/// short of the block is still possible, the GME turns meanwhile, and the
+/// turn is flown.
 #[test]
 fn waiting_for_the_road_a_left_turn_before_a_block_at_the_road_end_is_flown() {
-    let s = with_escape_setting(
-        "tests/t-junction-left-end-block-8mps.toml",
-        "wait_for_the_road = true",
-    );
+    let s = load("tests/t-junction-left-end-block-8mps.toml");
     let m = fly(&s, PlannerKind::Escape);
     assert_completed_with_clearance(&m, &s, 0.8);
+}
+
+/// One setting away, the side-step starts when due, before the GME has
+/// turned, and its momentum carries the drone past the turn into the block.
+#[test]
+fn without_waiting_for_the_road_the_block_at_the_road_end_is_hit() {
+    let s = with_escape_setting(
+        "tests/t-junction-left-end-block-8mps.toml",
+        "wait_for_the_road = false",
+    );
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(m.collided, "outcome {}", m.outcome);
 }

@@ -125,16 +125,16 @@ pub struct EscapeParams {
     /// passed behind; the emergency repulsion keeps to where it is now
     /// (false: the paper's geometry of the instant).
     pub predict_movers: bool,
-    /// Wait for the road (our addition, off by default: docs/method.md says
-    /// why): a due head-on escape for a face that lies beyond the GME (where
+    /// Wait for the road (our addition): a due head-on escape for a face that lies beyond the GME (where
     /// the road may still turn before it) does not start while the drone can
     /// still stop short of the view's nearest point with
-    /// [`ROAD_WAIT_MARGIN_M`] to spare (false: it starts when due).
+    /// `road_wait_margin_m` to spare (false: it starts when due).
     pub wait_for_the_road: bool,
+    /// The room beyond the stopping distance a wait for the road keeps, m
+    /// (the side-step that follows the wait starts this much earlier; 6 m
+    /// keeps the paper's 5 m/s box side-step within 4 to 7 m).
+    pub road_wait_margin_m: f64,
 }
-
-/// The room beyond the stopping distance a wait for the road keeps, m.
-pub const ROAD_WAIT_MARGIN_M: f64 = 5.0;
 
 impl Default for EscapeParams {
     /// See docs/method.md for where each value comes from.
@@ -162,7 +162,8 @@ impl Default for EscapeParams {
             decide_at_first_sight: false,
             follow_track: true,
             predict_movers: true,
-            wait_for_the_road: false,
+            wait_for_the_road: true,
+            road_wait_margin_m: 6.0,
         }
     }
 }
@@ -638,11 +639,11 @@ impl Law for EscapeLaw {
             }
             // Beyond the GME the road is not known yet (it may turn before the
             // face): wait while the drone can still stop short of the view's
-            // nearest point with ROAD_WAIT_MARGIN_M to spare.
+            // nearest point with `road_wait_margin_m` to spare.
             if p.wait_for_the_road
                 && p.follow_track
                 && rel.q_m.x + reach < s.view.a_m
-                && s.clear_m > committed_m(s) + d0 + ROAD_WAIT_MARGIN_M
+                && s.clear_m > committed_m(s) + d0 + p.road_wait_margin_m
             {
                 no_side_stop.push(i);
                 continue;
