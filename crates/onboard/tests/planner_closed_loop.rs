@@ -132,11 +132,16 @@ fn exp2_box_avoided_at_every_speed_turning_no_later_at_higher_speed() {
         assert!((-7.5..=-5.0).contains(&min_y), "v {v}: {min_y}");
     }
     println!("exp2 turn-start clearance at 5/10/15/20 m/s: {starts:?}");
-    // At 5 m/s the turn starts about 5 * 3.08 = 15.4 m out; from 10 m/s on (the drone
-    // closes at 15 to 23 m/s while catching up) the 40 m sensing range binds: the turn
-    // starts at first sight, on the first planner step within range, which falls
-    // anywhere within one step's travel (23 m/s / 20 Hz = 1.15 m) of 40 m.
-    assert!((13.5..18.0).contains(&starts[0]), "{starts:?}");
+    // At 5 m/s the face lies beyond the GME (it drives under the box), and the
+    // side-step waits for the road until the drone could no longer stop short of
+    // it with `road_wait_margin_m` (6 m) to spare: 5 * 0.5 + 5^2 / (2 * 0.6 * 8)
+    // + d0 + 6 = 12.1 m out (the timed activation alone would start it about
+    // 5 * 3.08 = 15.4 m out). From 10 m/s on (the drone closes at 15 to 23 m/s
+    // while catching up, the GME already past the box) the 40 m sensing range
+    // binds: the turn starts at first sight, on the first planner step within
+    // range, which falls anywhere within one step's travel (23 m/s / 20 Hz =
+    // 1.15 m) of 40 m.
+    assert!((11.0..13.5).contains(&starts[0]), "{starts:?}");
     for w in starts.windows(2) {
         assert!(w[1] >= w[0] - 1.2, "{starts:?}");
     }

@@ -21,8 +21,19 @@ fn step(
     pos: DVec3,
     speed_mps: f64,
 ) -> PlanOutput {
+    step_with(ctx, obstacles, pos, speed_mps, EscapeParams::default())
+}
+
+/// [`step`] with the constants `params`.
+fn step_with(
+    ctx: &PlannerContext,
+    obstacles: &[TrackedObstacle],
+    pos: DVec3,
+    speed_mps: f64,
+    params: EscapeParams,
+) -> PlanOutput {
     let vel = DVec3::new(speed_mps, 0.0, 0.0);
-    let mut p = EscapePlanner::new(ctx, EscapeParams::default());
+    let mut p = EscapePlanner::new(ctx, params);
     p.activate(
         0.0,
         &Setpoint {
@@ -48,13 +59,20 @@ fn activation_gap_m(
     face_x: f64,
     speed_mps: f64,
 ) -> f64 {
+    // The activation rule alone: the GME, 5 m ahead, is short of the face,
+    // where the wait for the road (its own test below) would hold the side-step.
+    let params = EscapeParams {
+        wait_for_the_road: false,
+        ..EscapeParams::default()
+    };
     let mut gap = 100.0;
     while gap > 0.0 {
-        let out = step(
+        let out = step_with(
             ctx,
             obstacles,
             DVec3::new(face_x - gap, 0.0, 10.0),
             speed_mps,
+            params,
         );
         if out.escape_case == EscapeCase::HeadOn {
             return gap;
@@ -215,6 +233,32 @@ fn activation_distance_grows_with_closing_speed() {
 }
 
 #[test]
+fn a_due_side_step_for_a_face_beyond_the_gme_waits_while_a_stop_short_of_it_is_possible() {
+    // The GME 5 m ahead of a drone at 10 m/s, the box's face beyond it: the
+    // timed activation falls due 31.1 m out, the wait holds it until the drone
+    // could no longer stop short with 6 m to spare: 10 * 0.5 + 10^2 / (2 * 0.6
+    // * 5) + d0 + 6 = 28.7 m of clearance, the face 0.3 m farther.
+    let ctx = PlannerContext::default();
+    let obs = [tracked(1, exp1_box(), DVec3::ZERO)];
+    let mut first = None;
+    let mut gap = 40.0;
+    while gap > 0.0 {
+        let out = step(&ctx, &obs, DVec3::new(125.0 - gap, 0.0, 10.0), 10.0);
+        if out.escape_case == EscapeCase::HeadOn {
+            first = Some(gap);
+            break;
+        }
+        gap -= 0.25;
+    }
+    let gap = first.unwrap_or(0.0);
+    let expected = 10.0 * 0.5 + 100.0 / (2.0 * 0.6 * 5.0) + 1.0 + 6.0 + 0.3;
+    assert!((gap - expected).abs() <= 0.25, "{gap} (expected {expected:.2})");
+    // A step farther out it still waits.
+    let out = step(&ctx, &obs, DVec3::new(125.0 - gap - 1.0, 0.0, 10.0), 10.0);
+    assert_eq!(out.escape_case, EscapeCase::None);
+}
+
+#[test]
 fn the_papers_literal_activation_starts_later() {
     // d1 <= a_m V_o / V_m with a_m = L = 5.4 m: 10.8 m at 10 m/s, where the timed rule
     // starts at 10 (5.4/5 + 0.5 + 1.5) + 0.3 = 31.1 m.
@@ -222,6 +266,7 @@ fn the_papers_literal_activation_starts_later() {
     let obs = [tracked(1, exp1_box(), DVec3::ZERO)];
     let params = EscapeParams {
         activation: escapefield_onboard::planner::escape::ActivationRule::Paper,
+        wait_for_the_road: false,
         ..EscapeParams::default()
     };
     let mut first = None;

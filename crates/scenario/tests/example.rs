@@ -208,6 +208,36 @@ fn planner_table_with_an_unknown_key_is_refused_at_its_line() {
 }
 
 #[test]
+fn planner_constant_out_of_its_range_is_refused_at_its_line() {
+    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.escape]\nc9_per_m = 0.5\nk7_mps = -5.0\n";
+    let e = parse_str(text, "p.toml").unwrap_err();
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (6, "planner.escape.k7_mps"),
+        "{e}"
+    );
+    assert!(e.message.contains("must be within 0 to 100, got -5"), "{e}");
+    // A nested table's constant names its table and itself.
+    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.apf]\nrho0_m = 0.0\n[planner.dapf.repulsion]\nk4_mps = 1e9\n";
+    let e = parse_str(text, "p.toml").unwrap_err();
+    assert_eq!((e.line, e.key.as_str()), (5, "planner.apf.rho0_m"), "{e}");
+    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.dapf.repulsion]\nk4_mps = 1e9\n";
+    let e = parse_str(text, "p.toml").unwrap_err();
+    assert!(e.key.starts_with("planner.dapf"), "{e}");
+    assert!(e.message.contains("`repulsion`: `k4_mps`"), "{e}");
+}
+
+#[test]
+fn every_planners_default_constants_are_within_their_ranges() {
+    use escapefield_onboard::planner::PlannerKind;
+    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n";
+    let s = parse_str(text, "p.toml").unwrap();
+    for kind in PlannerKind::ALL {
+        assert!(s.onboard().planner_for(*kind).is_ok(), "{}", kind.name());
+    }
+}
+
+#[test]
 fn integers_are_accepted_for_numbers_and_seeds_span_u64() {
     let text = "name = \"i\"\nduration_s = 30\nseed = 18446744073709551615\n\
                 [drone]\nradius_m = 1\n[gme]\npath = [[5, 0], [800, 0]]\n";

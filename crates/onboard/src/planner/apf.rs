@@ -128,3 +128,13 @@ impl ApfPlanner {
         Supervised::with_law(ctx, ApfLaw { params })
     }
 }
+
+impl crate::planner::bounds::CheckedParams for ApfParams {
+    /// `k_att_per_s` 0 to 100, `eta_m3ps` 0 to 10^4, `rho0_m` above 0 to 1000 m.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{constant, positive_up_to, within, MAX_DISTANCE_M};
+        constant("k_att_per_s", self.k_att_per_s)?;
+        within("eta_m3ps", self.eta_m3ps, 0.0, 1e4)?;
+        positive_up_to("rho0_m", self.rho0_m, MAX_DISTANCE_M)
+    }
+}

@@ -151,3 +151,20 @@ pub fn attraction(rel: &RelativeState, gains: &AttractionGains, gates: Gates) ->
     }
     f
 }
+
+impl crate::planner::bounds::CheckedParams for AttractionGains {
+    /// Gains 0 to 100 m/s, constants 0 to 100, `feed_forward` 0 to 2.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{constant, speed_gain, within};
+        speed_gain("k_par_mps", self.k_par_mps)?;
+        constant("c_q_par_per_m", self.c_q_par_per_m)?;
+        constant("c_v_par_s_per_m", self.c_v_par_s_per_m)?;
+        speed_gain("k_perp_mps", self.k_perp_mps)?;
+        constant("c_q_perp_per_m", self.c_q_perp_per_m)?;
+        constant("c_v_perp_s_per_m", self.c_v_perp_s_per_m)?;
+        speed_gain("k_z_mps", self.k_z_mps)?;
+        constant("c_q_z_per_m", self.c_q_z_per_m)?;
+        constant("c_v_z_s_per_m", self.c_v_z_s_per_m)?;
+        within("feed_forward", self.feed_forward, 0.0, 2.0)
+    }
+}

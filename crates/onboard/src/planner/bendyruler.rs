@@ -461,6 +461,34 @@ impl BendyRulerPlanner {
     }
 }
 
+impl crate::planner::bounds::CheckedParams for BendyRulerParams {
+    /// Distances 0 to 1000 m (the look-ahead above 0), angles 0 to pi (the
+    /// bearing step at least 0.001 rad), `cont_ratio` 0 to 100, the replan
+    /// period 0 to 60 s.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{
+            angle, constant, distance, nested, positive_up_to, time, within, MAX_DISTANCE_M,
+        };
+        nested("attraction", self.attraction.check())?;
+        positive_up_to("lookahead_m", self.lookahead_m, MAX_DISTANCE_M)?;
+        distance("margin_max_m", self.margin_max_m)?;
+        constant("cont_ratio", self.cont_ratio)?;
+        angle("cont_angle_rad", self.cont_angle_rad)?;
+        within(
+            "bearing_step_rad",
+            self.bearing_step_rad,
+            1e-3,
+            std::f64::consts::PI,
+        )?;
+        angle("max_deviation_rad", self.max_deviation_rad)?;
+        distance("past_destination_m", self.past_destination_m)?;
+        distance("step2_min_m", self.step2_min_m)?;
+        angle("step2_angle_rad", self.step2_angle_rad)?;
+        time("replan_period_s", self.replan_period_s)?;
+        distance("destination_jump_m", self.destination_jump_m)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

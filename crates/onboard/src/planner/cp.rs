@@ -313,6 +313,24 @@ impl CpPlanner {
     }
 }
 
+impl crate::planner::bounds::CheckedParams for CpParams {
+    /// Distances 0 to 1000 m (the range above 0), the delay 0 to 60 s, the
+    /// guide angle 0 to pi, the gain 0 to 100 1/s, the jerk above 0 to 1000 m/s^3.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{
+            angle, constant, distance, nested, positive_up_to, time, MAX_DISTANCE_M,
+        };
+        nested("attraction", self.attraction.check())?;
+        distance("cp_dist_m", self.cp_dist_m)?;
+        time("cp_delay_s", self.cp_delay_s)?;
+        angle("cp_guide_ang_rad", self.cp_guide_ang_rad)?;
+        constant("xy_p_per_s", self.xy_p_per_s)?;
+        positive_up_to("jerk_max_mps3", self.jerk_max_mps3, 1000.0)?;
+        distance("slab_half_height_m", self.slab_half_height_m)?;
+        positive_up_to("max_range_m", self.max_range_m, MAX_DISTANCE_M)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

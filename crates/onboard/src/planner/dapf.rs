@@ -123,3 +123,17 @@ impl DapfPlanner {
         Supervised::with_law(ctx, DapfLaw { params })
     }
 }
+
+impl crate::planner::bounds::CheckedParams for DapfParams {
+    /// Its attraction and repulsion as theirs; the influence 0 to 1000 m; the half angle 0 to pi.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{angle, distance, nested};
+        nested("attraction", self.attraction.check())?;
+        nested("repulsion", self.repulsion.check())?;
+        distance(
+            "influence_beyond_clearance_m",
+            self.influence_beyond_clearance_m,
+        )?;
+        angle("ahead_half_angle_rad", self.ahead_half_angle_rad)
+    }
+}

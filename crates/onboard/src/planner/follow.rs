@@ -56,3 +56,11 @@ impl FollowPlanner {
         Supervised::with_law(ctx, FollowLaw { params })
     }
 }
+
+impl crate::planner::bounds::CheckedParams for FollowParams {
+    /// Its attraction as [`AttractionGains`]'.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::nested;
+        nested("attraction", self.attraction.check())
+    }
+}

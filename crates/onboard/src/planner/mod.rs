@@ -172,6 +172,7 @@ pub enum Directive {
 pub mod apf;
 mod attraction;
 pub mod bendyruler;
+pub mod bounds;
 pub mod climb;
 mod context;
 pub mod cp;

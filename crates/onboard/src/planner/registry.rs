@@ -4,6 +4,7 @@ use serde::{Deserialize, Deserializer};
 
 use super::apf::{ApfParams, ApfPlanner};
 use super::bendyruler::{BendyRulerParams, BendyRulerPlanner};
+use super::bounds::CheckedParams;
 use super::context::PlannerContext;
 use super::cp::{CpParams, CpPlanner};
 use super::dapf::{DapfParams, DapfPlanner};
@@ -12,16 +13,20 @@ use super::follow::{FollowParams, FollowPlanner};
 use super::kind::PlannerKind;
 use super::Planner;
 
-/// Deserializes a planner's constants from its `[planner.NAME]` table, or takes the defaults.
+/// Deserializes a planner's constants from its `[planner.NAME]` table, or
+/// takes the defaults; a constant outside its range ([`CheckedParams`]) is an
+/// error naming it.
 fn params<'de, P, D>(overrides: Option<D>) -> Result<P, D::Error>
 where
-    P: Deserialize<'de> + Default,
+    P: Deserialize<'de> + Default + CheckedParams,
     D: Deserializer<'de>,
 {
-    match overrides {
-        Some(d) => P::deserialize(d),
-        None => Ok(P::default()),
-    }
+    let p = match overrides {
+        Some(d) => P::deserialize(d)?,
+        None => P::default(),
+    };
+    p.check().map_err(serde::de::Error::custom)?;
+    Ok(p)
 }
 
 /// Builds the planner `kind` for `ctx`, with the scenario's `[planner.NAME]`

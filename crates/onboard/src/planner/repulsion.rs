@@ -122,3 +122,14 @@ pub fn closing_speed_mps(
         0.0
     }
 }
+
+impl crate::planner::bounds::CheckedParams for RepulsionParams {
+    /// `k4_mps` 0 to 100 m/s, the other constants 0 to 100.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{constant, speed_gain};
+        speed_gain("k4_mps", self.k4_mps)?;
+        constant("c7_per_m", self.c7_per_m)?;
+        constant("k5", self.k5)?;
+        constant("c8_s_per_m", self.c8_s_per_m)
+    }
+}

@@ -906,3 +906,33 @@ impl EscapePlanner {
         Supervised::with_law(ctx, EscapeLaw::new(params))
     }
 }
+
+impl crate::planner::bounds::CheckedParams for EscapeParams {
+    /// Its attraction and repulsion as theirs; gains 0 to 100 m/s, constants
+    /// 0 to 100, times 0 to 60 s (the lag at most 5 s, margins at most 10 s),
+    /// distances 0 to 1000 m, `brake_accel_fraction` above 0 to 1,
+    /// `urgent_speed_factor` 1 to 10.
+    fn check(&self) -> Result<(), String> {
+        use crate::planner::bounds::{
+            constant, distance, nested, positive_up_to, speed_gain, time, within,
+        };
+        nested("attraction", self.attraction.check())?;
+        nested("repulsion", self.repulsion.check())?;
+        constant("c9_per_m", self.c9_per_m)?;
+        distance("goal_margin_m", self.goal_margin_m)?;
+        within("activation_margin_s", self.activation_margin_s, 0.0, 10.0)?;
+        speed_gain("k7_mps", self.k7_mps)?;
+        constant("c10_per_m", self.c10_per_m)?;
+        speed_gain("k9_mps", self.k9_mps)?;
+        constant("k8", self.k8)?;
+        constant("c11_s_per_m", self.c11_s_per_m)?;
+        constant("c12_per_m", self.c12_per_m)?;
+        positive_up_to("brake_accel_fraction", self.brake_accel_fraction, 1.0)?;
+        within("brake_lag_s", self.brake_lag_s, 0.0, 5.0)?;
+        constant("brake_excess_gain", self.brake_excess_gain)?;
+        time("forget_after_s", self.forget_after_s)?;
+        within("decide_within_s", self.decide_within_s, 0.0, 10.0)?;
+        within("urgent_speed_factor", self.urgent_speed_factor, 1.0, 10.0)?;
+        distance("road_wait_margin_m", self.road_wait_margin_m)
+    }
+}
