@@ -79,9 +79,17 @@ pub struct GmeEstimatorConfig {
     /// speed (plus 2 m/s) times their time apart (default 1.25: the filter's
     /// speed lags an accelerating GME).
     pub outlier_gate_speed_factor: f64,
-    /// The gate applies only to a report within this long of one taken, s
-    /// (default 1; after a gap the GME may be anywhere).
+    /// Within this long of the report taken nearest in time the gate's reach
+    /// is the speed's alone, s (default 1); beyond it the reach also allows
+    /// the GME to have accelerated at `outlier_gate_accel_mps2` for the
+    /// time past it, so that a gap (a report outage) widens the gate
+    /// without opening it.
     pub outlier_gate_fresh_s: f64,
+    /// The acceleration the gate allows the GME beyond `outlier_gate_fresh_s`,
+    /// m/s^2 (default 5: above a road vehicle's 3 to 4 m/s^2 of braking or
+    /// acceleration); infinite opens the gate after a gap, as before it was
+    /// kept closed.
+    pub outlier_gate_accel_mps2: f64,
 }
 
 /// The gate applies once the filter holds this many reports (its speed is known).
@@ -110,6 +118,7 @@ impl Default for GmeEstimatorConfig {
             outlier_gate_min_m: 8.0,
             outlier_gate_speed_factor: 1.25,
             outlier_gate_fresh_s: 1.0,
+            outlier_gate_accel_mps2: 5.0,
         }
     }
 }
@@ -285,8 +294,10 @@ impl GmeEstimator {
     /// [`GATE_AFTER_REPORTS`] reports): farther from the report
     /// taken nearest it in time than the GME can have driven in between
     /// (`outlier_gate_speed_factor` times the estimated speed plus 2 m/s,
-    /// over their time apart) plus `outlier_gate_min_m`. A chord is never
-    /// longer than its arc, so a turn, however sharp, stays inside.
+    /// over their time apart, and beyond `outlier_gate_fresh_s` the distance
+    /// gained accelerating at `outlier_gate_accel_mps2` for the time past it)
+    /// plus `outlier_gate_min_m`. A chord is never longer than its arc, so a
+    /// turn, however sharp, stays inside.
     fn is_outlier(&self, r: &GmeReport) -> bool {
         let min_m = finite_or(self.cfg.outlier_gate_min_m, 0.0);
         // Only once the speed is known: after the first reports the
@@ -305,14 +316,21 @@ impl GmeEstimator {
             return false;
         };
         let dt = (r.t_s - near.t_s).abs();
-        let fresh = dt <= finite_or(self.cfg.outlier_gate_fresh_s, 0.0);
-        if !fresh {
+        let past_fresh_s = (dt - finite_or(self.cfg.outlier_gate_fresh_s, 0.0).max(0.0)).max(0.0);
+        let accel = self.cfg.outlier_gate_accel_mps2;
+        if past_fresh_s > 0.0 && !(accel >= 0.0 && accel.is_finite()) {
             return false;
         }
         let speed_mps = p.vel_mps.truncate().length();
         let reach_mps = finite_or(self.cfg.outlier_gate_speed_factor, 1.25).max(1.0) * speed_mps
             + GATE_SPEED_SLACK_MPS;
-        (r.pos_m - near.pos_m).truncate().length() > reach_mps * dt + min_m
+        let accel_m = if past_fresh_s > 0.0 {
+            0.5 * accel * past_fresh_s * past_fresh_s
+        } else {
+            0.0
+        };
+        let reach_m = reach_mps * dt + accel_m + min_m;
+        (r.pos_m - near.pos_m).truncate().length() > reach_m
     }
 
     fn trim(&mut self) {

@@ -339,9 +339,7 @@ fn a_gme_that_really_jumped_is_followed_after_three_agreeing_reports() {
     assert!(!e.stale);
 }
 
-/// Within the gate's 1 s (`outlier_gate_fresh_s`) of the last report taken,
-/// a flood of reports that agree with nothing is set aside, however long
-/// (past it the gate opens: docs/method.md, "GME outliers").
+/// A flood of reports that agree with nothing is set aside, however long.
 #[test]
 fn a_flood_of_reports_that_agree_with_nothing_is_set_aside() {
     let truth = |t: f64| DVec3::new(10.0 * t, 0.0, 0.0);
@@ -361,4 +359,55 @@ fn a_flood_of_reports_that_agree_with_nothing_is_set_aside() {
     assert_eq!(est.outliers(), 900);
     let e = est.estimate(3.6);
     assert!((e.pos_m - truth(3.6)).length() < 0.5, "{:?}", e.pos_m);
+}
+
+/// After a gap (a report outage) the gate widens with the GME's possible
+/// acceleration but stays closed: junk 500 m off is set aside 2 s after the
+/// last report taken, while the GME itself, which drove on and braked
+/// meanwhile, is taken again after a 3 s outage.
+#[test]
+fn after_a_gap_the_gate_widens_but_stays_closed() {
+    let truth = |t: f64| DVec3::new(15.0 * t, 0.0, 0.0);
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    for r in reports_of(truth, 10) {
+        est.push(r);
+    }
+    // 2 s after the last report (t = 2.7): junk 500 m to the side.
+    for k in 0..5 {
+        let t = 4.7 + 0.3 * k as f64;
+        est.push(GmeReport {
+            t_s: t,
+            pos_m: truth(t) + DVec3::new(0.0, 500.0 + 97.0 * k as f64, 0.0),
+        });
+    }
+    assert_eq!(est.outliers(), 5);
+    // The GME braked at 3 m/s^2 from 15 m/s during a 3 s outage.
+    let braked = |t: f64| {
+        let d = t - 2.7;
+        DVec3::new(truth(2.7).x + 15.0 * d - 1.5 * d * d, 0.0, 0.0)
+    };
+    est.push(GmeReport {
+        t_s: 5.7,
+        pos_m: braked(5.7),
+    });
+    assert_eq!(
+        est.outliers(),
+        5,
+        "the GME itself is taken after the outage"
+    );
+    let e = est.estimate(5.7);
+    assert!((e.pos_m - braked(5.7)).length() < 3.0, "{:?}", e.pos_m);
+    // With an infinite acceleration the gate opens after a gap, as before.
+    let mut open = GmeEstimator::new(GmeEstimatorConfig {
+        outlier_gate_accel_mps2: f64::INFINITY,
+        ..GmeEstimatorConfig::default()
+    });
+    for r in reports_of(truth, 10) {
+        open.push(r);
+    }
+    open.push(GmeReport {
+        t_s: 4.7,
+        pos_m: truth(4.7) + DVec3::new(0.0, 500.0, 0.0),
+    });
+    assert_eq!(open.outliers(), 0);
 }

@@ -252,7 +252,10 @@ fn a_due_side_step_for_a_face_beyond_the_gme_waits_while_a_stop_short_of_it_is_p
     }
     let gap = first.unwrap_or(0.0);
     let expected = 10.0 * 0.5 + 100.0 / (2.0 * 0.6 * 5.0) + 1.0 + 6.0 + 0.3;
-    assert!((gap - expected).abs() <= 0.25, "{gap} (expected {expected:.2})");
+    assert!(
+        (gap - expected).abs() <= 0.25,
+        "{gap} (expected {expected:.2})"
+    );
     // A step farther out it still waits.
     let out = step(&ctx, &obs, DVec3::new(125.0 - gap - 1.0, 0.0, 10.0), 10.0);
     assert_eq!(out.escape_case, EscapeCase::None);
