@@ -317,18 +317,19 @@ impl GmeEstimator {
         };
         let dt = (r.t_s - near.t_s).abs();
         let past_fresh_s = (dt - finite_or(self.cfg.outlier_gate_fresh_s, 0.0).max(0.0)).max(0.0);
-        let accel = self.cfg.outlier_gate_accel_mps2;
-        if past_fresh_s > 0.0 && !(accel >= 0.0 && accel.is_finite()) {
-            return false;
-        }
-        let speed_mps = p.vel_mps.truncate().length();
-        let reach_mps = finite_or(self.cfg.outlier_gate_speed_factor, 1.25).max(1.0) * speed_mps
-            + GATE_SPEED_SLACK_MPS;
         let accel_m = if past_fresh_s > 0.0 {
+            let accel = self.cfg.outlier_gate_accel_mps2;
+            if !(accel >= 0.0 && accel.is_finite()) {
+                // No bound on the acceleration: after a gap the gate is open.
+                return false;
+            }
             0.5 * accel * past_fresh_s * past_fresh_s
         } else {
             0.0
         };
+        let speed_mps = p.vel_mps.truncate().length();
+        let reach_mps = finite_or(self.cfg.outlier_gate_speed_factor, 1.25).max(1.0) * speed_mps
+            + GATE_SPEED_SLACK_MPS;
         let reach_m = reach_mps * dt + accel_m + min_m;
         (r.pos_m - near.pos_m).truncate().length() > reach_m
     }

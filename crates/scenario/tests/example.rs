@@ -217,10 +217,13 @@ fn planner_constant_out_of_its_range_is_refused_at_its_line() {
         "{e}"
     );
     assert!(e.message.contains("must be within 0 to 100, got -5"), "{e}");
-    // A nested table's constant names its table and itself.
-    let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.apf]\nrho0_m = 0.0\n[planner.dapf.repulsion]\nk4_mps = 1e9\n";
+    // A distance that must be above 0, in another planner's table.
+    let text =
+        "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.apf]\nrho0_m = 0.0\n";
     let e = parse_str(text, "p.toml").unwrap_err();
     assert_eq!((e.line, e.key.as_str()), (5, "planner.apf.rho0_m"), "{e}");
+    assert!(e.message.contains("must be above 0"), "{e}");
+    // A nested table's constant names its table and itself.
     let text = "name = \"p\"\n[gme]\npath = [[5.0, 0.0], [800.0, 0.0]]\n[planner.dapf.repulsion]\nk4_mps = 1e9\n";
     let e = parse_str(text, "p.toml").unwrap_err();
     assert!(e.key.starts_with("planner.dapf"), "{e}");

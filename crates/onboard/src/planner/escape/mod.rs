@@ -125,10 +125,11 @@ pub struct EscapeParams {
     /// passed behind; the emergency repulsion keeps to where it is now
     /// (false: the paper's geometry of the instant).
     pub predict_movers: bool,
-    /// Wait for the road (our addition): a due head-on escape for a face that lies beyond the GME (where
-    /// the road may still turn before it) does not start while the drone can
-    /// still stop short of the view's nearest point with
-    /// `road_wait_margin_m` to spare (false: it starts when due).
+    /// Wait for the road (our addition): a due head-on escape for a face
+    /// that lies beyond the GME (where the road may still turn before it)
+    /// does not start while the drone can still stop short of the view's
+    /// nearest point with `road_wait_margin_m` to spare (false: it starts
+    /// when due).
     pub wait_for_the_road: bool,
     /// The room beyond the stopping distance a wait for the road keeps, m
     /// (the side-step that follows the wait starts this much earlier; 6 m
