@@ -291,13 +291,22 @@ impl Trail {
             .nearest(p, window)
             .or_else(|| self.nearest(p, (f64::NEG_INFINITY, f64::INFINITY)))?;
         let end_s = self.points[n - 1].1;
+        // At least as far ahead as the drone is off the trail: a drone far
+        // off a corner heads down the new road, not along the corner's own
+        // short stretch of trail.
         let look = if lookahead_m.is_finite() {
             lookahead_m.max(DIRECTION_BASELINE_M)
         } else {
             DIRECTION_BASELINE_M
-        };
-        let ahead = self.point_at(s + look);
-        let behind = self.point_at(s - DIRECTION_BASELINE_M);
+        }
+        .max(d2.sqrt());
+        // From the drone's place forward (a chord that starts behind it would
+        // cut the corner and, for a drone outside a turn, point away from the
+        // new road); it reaches behind only as far as the trail ahead is
+        // shorter than the baseline.
+        let ahead_s = (s + look).min(end_s);
+        let ahead = self.point_at(ahead_s);
+        let behind = self.point_at(s.min(ahead_s - DIRECTION_BASELINE_M));
         let chord = if s > end_s {
             self.points[n - 1].0 - self.points[n - 2].0
         } else {

@@ -119,8 +119,9 @@ pub enum Variant {
 /// virtual goal at `d0 + r` beyond the far edge, the straight line to the
 /// follow point in the GME's heading frame, movers described where they are
 /// now (not on their predicted path), a head-on escape started when due even
-/// for a face beyond the GME.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 8] = [
+/// for a face beyond the GME, a side-step straight along its side's direction
+/// even where that closes on the face.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 9] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -129,6 +130,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 8] = [
     ("follow_track", AsPublishedValue::Flag(false)),
     ("predict_movers", AsPublishedValue::Flag(false)),
     ("wait_for_the_road", AsPublishedValue::Flag(false)),
+    ("slide_along_face", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -299,6 +301,7 @@ mod tests {
         assert_eq!(t["follow_track"], toml::Value::Boolean(false));
         assert_eq!(t["predict_movers"], toml::Value::Boolean(false));
         assert_eq!(t["wait_for_the_road"], toml::Value::Boolean(false));
+        assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));
         assert_eq!(t["k7_mps"], toml::Value::Float(3.0)); // kept
         assert!(!s.shield.enabled);
         assert!(s.name.ends_with("-as-published"));

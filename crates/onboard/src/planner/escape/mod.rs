@@ -45,6 +45,7 @@ use super::{EscapeCase, Forces, PlanInput, Side, Status};
 use crate::follow::FollowFrame;
 use crate::perception::{
     swept_while_passing, ObstacleShape, ObstacleView, PassPrediction, TrackedObstacle,
+    MOVER_MIN_SPEED_MPS,
 };
 use crate::planner::num::{below, positive};
 use crate::trail::{TrackAhead, TRACK_AHEAD_SPACING_M};
@@ -135,6 +136,12 @@ pub struct EscapeParams {
     /// (the side-step that follows the wait starts this much earlier; 6 m
     /// keeps the paper's 5 m/s box side-step within 4 to 7 m).
     pub road_wait_margin_m: f64,
+    /// Slide along the face (our addition): a head-on side-step whose side
+    /// direction has a component toward the nearest point of the obstacle it
+    /// steps round (a frame turned through a corner, an oblique face) goes
+    /// along the face instead, at the same force (false: straight along the
+    /// side's direction, as Eq. 3).
+    pub slide_along_face: bool,
 }
 
 impl Default for EscapeParams {
@@ -165,6 +172,7 @@ impl Default for EscapeParams {
             predict_movers: true,
             wait_for_the_road: true,
             road_wait_margin_m: 6.0,
+            slide_along_face: true,
         }
     }
 }
@@ -214,6 +222,10 @@ struct Seen<'a> {
     closing_par_mps: f64,
     /// Closing speed toward the nearest point, m/s.
     closing_mps: f64,
+    /// Unit direction from the drone toward the nearest point, world frame.
+    toward: DVec3,
+    /// Whether the obstacle moves (faster than [`MOVER_MIN_SPEED_MPS`]).
+    moving: bool,
     /// The obstacle's velocity along the travel axis, m/s.
     obstacle_par_mps: f64,
 }
@@ -243,6 +255,8 @@ impl<'a> Seen<'a> {
             clear_m: view.d1_m - radius_m,
             closing_par_mps: closing_speed_mps(vel_mps, obs_vel, frame.e_par),
             closing_mps: closing_speed_mps(vel_mps, obs_vel, toward),
+            toward,
+            moving: obs_vel.length() > MOVER_MIN_SPEED_MPS,
             obstacle_par_mps: obs_vel.dot(frame.e_par),
         })
     }
@@ -751,6 +765,16 @@ impl Law for EscapeLaw {
             if positive(v_s) {
                 self.urgency = step.speed_mps / v_s;
             }
+            // Never toward the still face it steps round (a frame that
+            // turned through a corner can put the side's direction into it):
+            // along the face instead. A mover's swept view has no face to
+            // slide along.
+            let dir = match s {
+                Some(s) if p.slide_along_face && !s.moving && dir.dot(s.toward) > 0.0 => {
+                    (dir - s.toward * dir.dot(s.toward)).normalize_or_zero()
+                }
+                _ => dir,
+            };
             fs += dir * step.force_mps;
             // Past the goal line and still moving away sideways: no speeding up along
             // the axis until that has stopped (the vehicle's tilt would be shared, and
