@@ -340,21 +340,58 @@ fn a_faster_drone_from_behind_is_let_by_with_a_side_step() {
 /// The streets issue's block facing the end of a road the GME turns out of:
 /// waiting for the road (on by default), the due side-step waits while a stop
 /// short of the block is still possible, the GME turns meanwhile, and the
-/// turn is flown.
+/// turn is flown with the side-step no larger than the block asks.
 #[test]
 fn waiting_for_the_road_a_left_turn_before_a_block_at_the_road_end_is_flown() {
     let s = load("tests/t-junction-left-end-block-8mps.toml");
     let m = fly(&s, PlannerKind::Escape);
     assert_completed_with_clearance(&m, &s, 0.8);
+    assert!(
+        m.max_right_offset_m < 10.0,
+        "{:.2} m to the right",
+        m.max_right_offset_m
+    );
 }
 
 /// One setting away, the side-step starts when due, before the GME has
-/// turned, and its momentum carries the drone past the turn into the block.
+/// turned, and goes right, away from the turn: the drone is carried more
+/// than 12 m off the road (15.8 m here, 7.3 m with the wait). It is no longer
+/// carried into the block (as it was before the track's direction was taken
+/// from the drone's place forward): pulled down the new road, it flies the
+/// turn.
 #[test]
-fn without_waiting_for_the_road_the_block_at_the_road_end_is_hit() {
+fn without_waiting_for_the_road_the_side_step_before_the_turn_carries_the_drone_far_off_the_road() {
     let s = with_escape_setting(
         "tests/t-junction-left-end-block-8mps.toml",
         "wait_for_the_road = false",
+    );
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(
+        m.max_right_offset_m > 12.0,
+        "{:.2} m to the right",
+        m.max_right_offset_m
+    );
+    assert!(!m.collided, "outcome {}", m.outcome);
+}
+
+/// A side-step that went the wrong way before a right turn (the block at
+/// the road's end was due before the GME turned): coming back beside the
+/// block, the head-on side-step slides along its face (on by default) and
+/// the turn is flown.
+#[test]
+fn a_side_step_the_wrong_way_before_a_turn_slides_along_the_end_block_and_the_turn_is_flown() {
+    let s = load("tests/t-junction-right-wrong-side-10mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.8);
+}
+
+/// One setting away, the side's direction of the new road's frame pushes
+/// the drone into the block's face.
+#[test]
+fn without_sliding_along_the_face_the_drone_is_pushed_into_the_end_block() {
+    let s = with_escape_setting(
+        "tests/t-junction-right-wrong-side-10mps.toml",
+        "slide_along_face = false",
     );
     let m = fly(&s, PlannerKind::Escape);
     assert!(m.collided, "outcome {}", m.outcome);
