@@ -240,6 +240,30 @@ fn experiment_2_turn_starts_farther_out_at_10_than_at_5_mps_and_at_15_and_20_mps
     }
 }
 
+/// Why claim 2.5 stops at 10 m/s, measured: at 10, 15 and 20 m/s the
+/// drone, still catching up after its climb, closes at 18 to 23 m/s whatever
+/// the GME's speed, and its side-step is commanded within two lidar scans
+/// (0.25 s) of the box coming within the lidar's 40 m, more than 30 m from
+/// it: no rule could start it earlier on what the sensor shows.
+#[test]
+fn experiment_2_side_step_starts_at_first_sight_from_10_mps_on() {
+    for k in 1..4 {
+        let r = exp2(k);
+        let start = RunFacts::of(r)
+            .side_step_start
+            .unwrap_or_else(|| panic!("{}: no head-on side-step", EXP2_FILES[k]));
+        let after = start
+            .after_in_range_s
+            .unwrap_or_else(|| panic!("{}: the box was never out of range", EXP2_FILES[k]));
+        assert!(
+            after <= 0.25 && start.clearance_m > 30.0,
+            "{}: side-step {after:.2} s after first sight, {:.1} m from the box",
+            EXP2_FILES[k],
+            start.clearance_m
+        );
+    }
+}
+
 // ---- Experiment 3 (Fig. 8): an intruder head-on at 3 m/s, GME at 5 m/s ----
 
 #[test]

@@ -39,12 +39,53 @@ pub struct RunFacts<'a> {
     pub passages: Vec<Passage>,
     /// The largest x the drone reached, m.
     pub max_x_m: f64,
+    /// When the first head-on side-step started (see [`SideStepStart`]).
+    pub side_step_start: Option<SideStepStart>,
+}
+
+/// A side-step that began at most this long after its obstacle came within
+/// the sensor's range began at first sight (two scans of the 10 Hz lidar), s.
+const FIRST_SIGHT_S: f64 = 0.25;
+
+/// Where the run's first head-on side-step started, from its log.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideStepStart {
+    /// The drone's clearance to the nearest obstacle then, m.
+    pub clearance_m: f64,
+    /// The drone's horizontal speed then, m/s.
+    pub speed_mps: f64,
+    /// How long after the nearest obstacle first came within the sensor's
+    /// range, s (`None` if it never had been out of range).
+    pub after_in_range_s: Option<f64>,
+}
+
+/// The first head-on side-step of `r`'s log, with how long after the nearest
+/// obstacle came within `range_m` of the drone (radius `radius_m`) it began.
+fn side_step_start(r: &PaperRun, radius_m: f64, range_m: f64) -> Option<SideStepStart> {
+    use escapefield_onboard::planner::EscapeCase;
+    let rows = &r.log.rows;
+    let k = rows
+        .iter()
+        .position(|w| w.escape_case == EscapeCase::HeadOn)?;
+    let row = &rows[k];
+    let out_of_range = rows[..k]
+        .iter()
+        .rposition(|w| !(w.clearance_m + radius_m <= range_m));
+    let after_in_range_s = out_of_range
+        .and_then(|j| rows.get(j + 1))
+        .map(|w| row.t_s - w.t_s);
+    Some(SideStepStart {
+        clearance_m: row.clearance_m,
+        speed_mps: row.vel_mps.truncate().length(),
+        after_in_range_s,
+    })
 }
 
 impl<'a> RunFacts<'a> {
     /// The facts of a finished run.
     pub fn of(r: &'a PaperRun) -> Self {
         let n = r.metrics.obstacles.len();
+        let s = r.scenario();
         RunFacts {
             key: r.spec.key(),
             scenario: r.scenario(),
@@ -56,6 +97,7 @@ impl<'a> RunFacts<'a> {
                 .iter()
                 .map(|row| row.pos_m.x)
                 .fold(f64::NEG_INFINITY, f64::max),
+            side_step_start: side_step_start(r, s.drone.radius_m, s.sensor.range_m),
         }
     }
 
@@ -693,12 +735,28 @@ pub fn exp2_claims(runs: &[RunFacts<'_>]) -> Result<Vec<Claim>, ReportError> {
     let mut out = Vec::new();
     let mut turns: Vec<(f64, Option<f64>)> = Vec::new();
     let mut latest: Vec<String> = Vec::new();
+    let mut starts: Vec<String> = Vec::new();
+    // The speeds at which the side-step began within a scan or two of first sight.
+    let mut at_first_sight: Vec<f64> = Vec::new();
     let (mut latest_max_m, mut range_m) = (0.0_f64, f64::INFINITY);
     for (k, r) in runs.iter().enumerate() {
         let s = r.scenario();
         let v = gme_speed_mps(s);
         let (o, p) = seen(r, 0)?;
         turns.push((v, o.turn_start_distance_m));
+        if let Some(st) = r.side_step_start {
+            if st.after_in_range_s.is_some_and(|a| a <= FIRST_SIGHT_S) {
+                at_first_sight.push(v);
+            }
+            starts.push(format!(
+                "{v:.0} m/s: {} from it at {:.1} m/s{}",
+                m(st.clearance_m),
+                st.speed_mps,
+                st.after_in_range_s.map_or(String::new(), |a| format!(
+                    ", {a:.2} s after it came within range"
+                ))
+            ));
+        }
         let t_s = side_step_time_s(
             needed_right_m(s, 0),
             s.drone.sideways_speed_mps,
@@ -760,13 +818,33 @@ pub fn exp2_claims(runs: &[RunFacts<'_>]) -> Result<Vec<Claim>, ReportError> {
             measured.join(", "),
             Some(format!(
                 "Physically, the latest turn start that still clears the box sideways grows \
-                 with the speed ({}); the lidar sees {:.0} m ahead{}",
+                 with the speed ({}); the lidar sees {:.0} m ahead{}. The side-step was \
+                 commanded ({}); the turn start is where the drone last was 0.2 m or less off \
+                 the track toward its side, the vehicle's lag later{}",
                 latest.join(", "),
                 range_m,
                 if latest_max_m < range_m {
                     ", so the vehicle can do it at every speed"
                 } else {
                     ""
+                },
+                if starts.is_empty() {
+                    "never".to_string()
+                } else {
+                    starts.join("; ")
+                },
+                match at_first_sight.as_slice() {
+                    [] => String::new(),
+                    speeds => format!(
+                        ". At {} m/s the side-step began within {FIRST_SIGHT_S} s of the box \
+                         coming within range: there the sensor's range, not the activation rule, \
+                         sets where it starts",
+                        speeds
+                            .iter()
+                            .map(|v| format!("{v:.0}"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                 }
             )),
         ),
@@ -1327,6 +1405,7 @@ mod tests {
             metrics: mt,
             passages,
             max_x_m: 500.0,
+            side_step_start: None,
         }
     }
 
