@@ -247,18 +247,16 @@ fn experiment_2_turn_starts_farther_out_at_10_than_at_5_mps_and_at_15_and_20_mps
 /// it: no rule could start it earlier on what the sensor shows.
 #[test]
 fn experiment_2_side_step_starts_at_first_sight_from_10_mps_on() {
-    for k in 1..4 {
-        let r = exp2(k);
-        let start = RunFacts::of(r)
+    for (k, file) in EXP2_FILES.iter().enumerate().skip(1) {
+        let start = RunFacts::of(exp2(k))
             .side_step_start
-            .unwrap_or_else(|| panic!("{}: no head-on side-step", EXP2_FILES[k]));
+            .unwrap_or_else(|| panic!("{file}: no head-on side-step"));
         let after = start
             .after_in_range_s
-            .unwrap_or_else(|| panic!("{}: the box was never out of range", EXP2_FILES[k]));
+            .unwrap_or_else(|| panic!("{file}: the box was never out of range"));
         assert!(
             after <= 0.25 && start.clearance_m > 30.0,
-            "{}: side-step {after:.2} s after first sight, {:.1} m from the box",
-            EXP2_FILES[k],
+            "{file}: side-step {after:.2} s after first sight, {:.1} m from the box",
             start.clearance_m
         );
     }
