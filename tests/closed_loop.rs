@@ -385,6 +385,16 @@ fn a_side_step_the_wrong_way_before_a_turn_slides_along_the_end_block_and_the_tu
     assert_completed_with_clearance(&m, &s, 0.8);
 }
 
+/// A crosser met while side-stepping a head-on intruder: the side-step does
+/// not slide along the crosser's predicted (swept) path, which held the
+/// drone in its way, and the crosser is passed.
+#[test]
+fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
+    let s = load("tests/fast-crosser-during-side-step-5mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.8);
+}
+
 /// One setting away, the side's direction of the new road's frame pushes
 /// the drone into the block's face.
 #[test]
