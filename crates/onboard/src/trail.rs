@@ -290,6 +290,7 @@ impl Trail {
         let (d2, s, q) = self
             .nearest(p, window)
             .or_else(|| self.nearest(p, (f64::NEG_INFINITY, f64::INFINITY)))?;
+        let off_track_m = d2.sqrt();
         let end_s = self.points[n - 1].1;
         // At least as far ahead as the drone is off the trail: a drone far
         // off a corner heads down the new road, not along the corner's own
@@ -299,7 +300,7 @@ impl Trail {
         } else {
             DIRECTION_BASELINE_M
         }
-        .max(d2.sqrt());
+        .max(off_track_m);
         // From the drone's place forward (a chord that starts behind it would
         // cut the corner and, for a drone outside a turn, point away from the
         // new road); it reaches behind only as far as the trail ahead is
@@ -320,7 +321,7 @@ impl Trail {
             end_m: self.points[n - 1].0,
             point_m: q,
             dir,
-            off_track_m: d2.sqrt(),
+            off_track_m,
         })
     }
 

@@ -59,11 +59,6 @@ pub struct SideStepStart {
     pub after_in_range_s: Option<f64>,
 }
 
-/// Whether a distance `dist_m` is within `range_m` (false for NaN), m.
-fn in_range(dist_m: f64, range_m: f64) -> bool {
-    dist_m <= range_m
-}
-
 /// The first head-on side-step of `r`'s log, with how long after the nearest
 /// obstacle came within `range_m` of the drone (radius `radius_m`) it began.
 fn side_step_start(r: &PaperRun, radius_m: f64, range_m: f64) -> Option<SideStepStart> {
@@ -75,7 +70,7 @@ fn side_step_start(r: &PaperRun, radius_m: f64, range_m: f64) -> Option<SideStep
     let row = &rows[k];
     let out_of_range = rows[..k]
         .iter()
-        .rposition(|w| !in_range(w.clearance_m + radius_m, range_m));
+        .rposition(|w| w.clearance_m + radius_m > range_m);
     let after_in_range_s = out_of_range
         .and_then(|j| rows.get(j + 1))
         .map(|w| row.t_s - w.t_s);
@@ -93,7 +88,7 @@ impl<'a> RunFacts<'a> {
         let s = r.scenario();
         RunFacts {
             key: r.spec.key(),
-            scenario: r.scenario(),
+            scenario: s,
             metrics: &r.metrics,
             passages: (0..n).map_while(|i| passage(&r.log, i)).collect(),
             max_x_m: r

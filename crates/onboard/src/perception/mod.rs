@@ -16,7 +16,9 @@ mod pass;
 mod track;
 
 pub use describe::describe;
-pub use pass::{level_interval_s, swept_while_passing, PassPrediction, MOVER_MIN_SPEED_MPS};
+pub use pass::{
+    is_mover, level_interval_s, swept_while_passing, PassPrediction, MOVER_MIN_SPEED_MPS,
+};
 
 /// One lidar beam of a scan.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -14,6 +14,12 @@ use crate::follow::FollowFrame;
 /// Obstacles slower than this count as still (they are left as they are), m/s.
 pub const MOVER_MIN_SPEED_MPS: f64 = 0.5;
 
+/// Whether an obstacle moving at `vel_mps` (world, m/s) is a mover: a finite
+/// velocity of at least [`MOVER_MIN_SPEED_MPS`].
+pub fn is_mover(vel_mps: DVec3) -> bool {
+    vel_mps.is_finite() && vel_mps.length() >= MOVER_MIN_SPEED_MPS
+}
+
 /// How the pass prediction is bounded.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PassPrediction {
@@ -89,8 +95,7 @@ pub fn swept_while_passing<'a>(
     w_m: f64,
     cfg: &PassPrediction,
 ) -> Cow<'a, [TrackedObstacle]> {
-    let moving =
-        |o: &TrackedObstacle| o.vel_mps.is_finite() && o.vel_mps.length() >= MOVER_MIN_SPEED_MPS;
+    let moving = |o: &TrackedObstacle| is_mover(o.vel_mps);
     let usable = drone_m.is_finite()
         && drone_vel_mps.is_finite()
         && t_now_s.is_finite()

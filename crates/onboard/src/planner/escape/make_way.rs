@@ -12,7 +12,7 @@ use super::head_on::{head_on_step, HeadOnState};
 use super::side::{choose_side, side_dir};
 use super::EscapeParams;
 use crate::follow::FollowFrame;
-use crate::perception::{TrackedObstacle, MOVER_MIN_SPEED_MPS};
+use crate::perception::{is_mover, TrackedObstacle, MOVER_MIN_SPEED_MPS};
 use crate::planner::views::obstacle_views;
 use crate::planner::Side;
 use crate::types::VehicleLimits;
@@ -62,9 +62,7 @@ pub(super) fn make_way(
 ) -> Option<MakeWay> {
     let back = backwards(frame);
     let gaining = |o: &TrackedObstacle| {
-        o.vel_mps.is_finite()
-            && o.vel_mps.length() >= MOVER_MIN_SPEED_MPS
-            && (vel_mps - o.vel_mps).dot(back.e_par) > MOVER_MIN_SPEED_MPS
+        is_mover(o.vel_mps) && (vel_mps - o.vel_mps).dot(back.e_par) > MOVER_MIN_SPEED_MPS
     };
     if !vel_mps.is_finite() || !obstacles.iter().any(gaining) {
         return None;

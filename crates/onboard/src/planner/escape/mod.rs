@@ -44,8 +44,7 @@ use super::views::obstacle_views;
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
 use crate::follow::FollowFrame;
 use crate::perception::{
-    swept_while_passing, ObstacleShape, ObstacleView, PassPrediction, TrackedObstacle,
-    MOVER_MIN_SPEED_MPS,
+    is_mover, swept_while_passing, ObstacleShape, ObstacleView, PassPrediction, TrackedObstacle,
 };
 use crate::planner::num::{below, positive};
 use crate::trail::{TrackAhead, TRACK_AHEAD_SPACING_M};
@@ -224,7 +223,7 @@ struct Seen<'a> {
     closing_mps: f64,
     /// Unit direction from the drone toward the nearest point, world frame.
     toward: DVec3,
-    /// Whether the obstacle moves (faster than [`MOVER_MIN_SPEED_MPS`]).
+    /// Whether the obstacle is a mover ([`is_mover`]: its view is swept).
     moving: bool,
     /// The obstacle's velocity along the travel axis, m/s.
     obstacle_par_mps: f64,
@@ -256,7 +255,7 @@ impl<'a> Seen<'a> {
             closing_par_mps: closing_speed_mps(vel_mps, obs_vel, frame.e_par),
             closing_mps: closing_speed_mps(vel_mps, obs_vel, toward),
             toward,
-            moving: obs_vel.length() > MOVER_MIN_SPEED_MPS,
+            moving: is_mover(obs_vel),
             obstacle_par_mps: obs_vel.dot(frame.e_par),
         })
     }
