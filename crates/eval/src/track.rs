@@ -9,11 +9,20 @@ use glam::DVec3;
 /// Horizontal segment length below which a segment gives no direction, m.
 const MIN_SEGMENT_M: f64 = 1e-6;
 
+/// Segments per block of the nearest-point search.
+const BLOCK_SEGMENTS: usize = 32;
+
+/// Relative (and absolute, m²) slack before a block is skipped by the
+/// nearest-point search.
+const PRUNE_SLACK: f64 = 1e-9;
+
 /// The follow track: a polyline through the logged true follow points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FollowTrack {
     points_m: Vec<DVec3>,
     headings_rad: Vec<f64>,
+    /// Per block of `BLOCK_SEGMENTS` segments, the bounds of its points, m.
+    blocks_m: Vec<(DVec3, DVec3)>,
 }
 
 /// The point of the track nearest to a query point.
@@ -49,9 +58,22 @@ impl FollowTrack {
     pub fn new(points_m: Vec<DVec3>, headings_rad: Vec<f64>) -> Self {
         let mut headings_rad = headings_rad;
         headings_rad.resize(points_m.len(), 0.0);
+        let segments = points_m.len().saturating_sub(1);
+        let blocks_m = (0..segments.div_ceil(BLOCK_SEGMENTS))
+            .map(|b| {
+                let first = b * BLOCK_SEGMENTS;
+                let last = (first + BLOCK_SEGMENTS).min(segments);
+                points_m[first..=last]
+                    .iter()
+                    .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
+                        (lo.min(p), hi.max(p))
+                    })
+            })
+            .collect();
         FollowTrack {
             points_m,
             headings_rad,
+            blocks_m,
         }
     }
 
@@ -105,12 +127,31 @@ impl FollowTrack {
                 frame: self.frame_on(0, 0.0),
             });
         }
+        // Blocks of segments in order; a block whose bounds lie farther
+        // than a point of the track already known (the first point of each
+        // block bounds the answer) holds no nearer point and no tie, and is
+        // skipped (with a slack far above rounding): the answer is that of
+        // the plain search.
+        let bound2 = self
+            .blocks_m
+            .iter()
+            .enumerate()
+            .map(|(b, _)| (p_m - self.points_m[b * BLOCK_SEGMENTS]).length_squared())
+            .fold(f64::INFINITY, f64::min);
         let mut best = (f64::INFINITY, 0usize, 0.0f64, self.points_m[0]);
-        for s in 0..n - 1 {
-            let (f, q) = closest_on_segment(p_m, self.points_m[s], self.points_m[s + 1]);
-            let dist2 = (p_m - q).length_squared();
-            if dist2 < best.0 {
-                best = (dist2, s, f, q);
+        for (b, &(lo, hi)) in self.blocks_m.iter().enumerate() {
+            let gap = (lo - p_m).max(p_m - hi).max(DVec3::ZERO);
+            let limit2 = bound2.min(best.0);
+            if gap.length_squared() > limit2 * (1.0 + PRUNE_SLACK) + PRUNE_SLACK {
+                continue;
+            }
+            let first = b * BLOCK_SEGMENTS;
+            for s in first..(first + BLOCK_SEGMENTS).min(n - 1) {
+                let (f, q) = closest_on_segment(p_m, self.points_m[s], self.points_m[s + 1]);
+                let dist2 = (p_m - q).length_squared();
+                if dist2 < best.0 {
+                    best = (dist2, s, f, q);
+                }
             }
         }
         let (_, segment, fraction, point_m) = best;
@@ -169,5 +210,52 @@ mod tests {
         // heading north: left is west
         let o = track.offset(DVec3::new(-4.0, 0.0, 10.0)).unwrap();
         assert!((o.sideways_m - 4.0).abs() < 1e-12);
+    }
+
+    /// The block search gives the plain search's answer (the first nearest
+    /// segment on ties, bit for bit) on long tracks that wander, double back,
+    /// stand still and repeat points, for queries near and far.
+    #[test]
+    fn nearest_is_the_first_nearest_of_every_segment() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for round in 0..6 {
+            let mut p = DVec3::new(0.0, 0.0, 10.0);
+            let mut points = Vec::new();
+            for k in 0..(50 + 300 * round) {
+                match k % 97 {
+                    // Standing still, then doubling back over the same points.
+                    0..=4 => {}
+                    5..=20 if k > 40 => p = points[k - 30],
+                    _ => p += DVec3::new(next() * 4.0 - 1.0, next() * 4.0 - 2.0, 0.0),
+                }
+                points.push(p);
+            }
+            let track = FollowTrack::new(points.clone(), vec![0.0; points.len()]);
+            for q in 0..400 {
+                let spread = if q % 2 == 0 { 5.0 } else { 400.0 };
+                let base = points[(next() * points.len() as f64) as usize % points.len()];
+                let p_m = base + DVec3::new(next() - 0.5, next() - 0.5, next() - 0.5) * spread;
+                let mut want = (f64::INFINITY, 0usize, 0.0f64, points[0]);
+                for s in 0..points.len() - 1 {
+                    let (f, q) = closest_on_segment(p_m, points[s], points[s + 1]);
+                    let d2 = (p_m - q).length_squared();
+                    if d2 < want.0 {
+                        want = (d2, s, f, q);
+                    }
+                }
+                let got = track.nearest(p_m).unwrap();
+                assert_eq!(
+                    (got.segment, got.fraction.to_bits(), got.point_m),
+                    (want.1, want.2.to_bits(), want.3),
+                    "query {p_m}"
+                );
+            }
+        }
     }
 }

@@ -1,10 +1,29 @@
 //! The beam pattern of a lidar in its body frame.
 
+use std::f64::consts::{FRAC_PI_2, TAU};
+use std::ops::Range;
+
 use escapefield_scenario::{SensorCfg, SensorKind};
 use glam::DVec3;
 
 /// Slack when counting how many steps fit in a span, in steps.
 const COUNT_SLACK: f64 = 1e-9;
+
+/// Widening of a cone before its beams are chosen, rad: far above the
+/// rounding of beam directions (about 1e-16 rad), so that no beam inside the
+/// cone is left out.
+const CONE_SLACK_RAD: f64 = 1e-6;
+
+/// The beams of a layout that can lie within a cone: the rings `rings`, and in
+/// each of them the azimuth indices of the (at most three, disjoint) ranges
+/// `azimuths`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BeamWindow {
+    /// Ring indices.
+    pub rings: Range<usize>,
+    /// Azimuth index ranges (beam `az` of each ring), disjoint.
+    pub azimuths: [Range<usize>; 3],
+}
 
 /// Beam directions of a scan in the body frame, stored ring by ring
 /// (`dirs_body[ring * azimuth_count + az]`), rings from the lowest elevation up.
@@ -80,5 +99,114 @@ impl BeamLayout {
     /// Total number of beams per scan.
     pub fn beam_count(&self) -> usize {
         self.dirs_body.len()
+    }
+
+    /// The beams whose nominal directions may lie within `half_angle_rad`
+    /// (rad) of the body-frame direction `axis_body` (any length): every beam
+    /// within the cone is in the window (the window may hold more). A
+    /// non-finite or zero axis, or a cone of half a turn or more, gives every
+    /// beam.
+    pub fn window(&self, axis_body: DVec3, half_angle_rad: f64) -> BeamWindow {
+        let all = BeamWindow {
+            rings: 0..self.ring_count,
+            azimuths: [0..self.azimuth_count, 0..0, 0..0],
+        };
+        let half = half_angle_rad + CONE_SLACK_RAD;
+        let horizontal = axis_body.x.hypot(axis_body.y);
+        if !(half < FRAC_PI_2 && axis_body.is_finite() && (horizontal > 0.0 || axis_body.z != 0.0))
+        {
+            return all;
+        }
+        // A beam's elevation differs from the axis's by at most the angle
+        // between them.
+        let el = axis_body.z.atan2(horizontal);
+        let (el_lo, el_hi) = (el - half, el + half);
+        let rings = self.elevations_rad.partition_point(|&e| e < el_lo)
+            ..self.elevations_rad.partition_point(|&e| e <= el_hi);
+        // Its azimuth by at most asin(sin(half) / cos(el)), unless the cone
+        // holds a pole.
+        if el.abs() + half >= FRAC_PI_2 {
+            return BeamWindow { rings, ..all };
+        }
+        let ratio = half.sin() / el.cos();
+        if ratio.is_nan() || ratio >= 1.0 {
+            return BeamWindow { rings, ..all };
+        }
+        let spread = ratio.asin();
+        let az = axis_body.y.atan2(axis_body.x);
+        let azimuths = [-TAU, 0.0, TAU].map(|shift| {
+            let (lo, hi) = (az - spread + shift, az + spread + shift);
+            let start = self.azimuths_rad.partition_point(|&a| a < lo);
+            let end = self.azimuths_rad.partition_point(|&a| a <= hi);
+            start..end.max(start)
+        });
+        BeamWindow { rings, azimuths }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use escapefield_scenario::SensorMount;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every beam within a cone is in the cone's window, for cones of every
+    /// size pointing anywhere (the poles and the azimuth seam included), on
+    /// a full circle and on a partial one.
+    #[test]
+    fn a_window_holds_every_beam_within_its_cone() {
+        let layouts = [
+            BeamLayout::new(&SensorCfg::default()),
+            BeamLayout::new(&SensorCfg {
+                azimuth_fov_deg: 200.0,
+                azimuth_step_deg: 0.7,
+                elevation_deg: [-90.0, 90.0],
+                elevation_step_deg: 2.5,
+                mount: Some(SensorMount::Level),
+                ..SensorCfg::default()
+            }),
+            BeamLayout::new(&SensorCfg {
+                kind: SensorKind::Lidar2d,
+                ..SensorCfg::default()
+            }),
+        ];
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut inside, mut windowed) = (0usize, 0usize);
+        for layout in &layouts {
+            for k in 0..400 {
+                let axis = match k % 4 {
+                    // Near a pole, and on the azimuth seam behind.
+                    0 => DVec3::new(rng.random_range(-0.05..0.05), 0.0, 1.0),
+                    1 => DVec3::new(-1.0, rng.random_range(-1e-3..1e-3), 0.1),
+                    _ => DVec3::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                    ),
+                };
+                let half = rng.random_range(0.0..1.7f64);
+                let w = layout.window(axis, half);
+                let n_az = layout.azimuth_count;
+                let in_window = |i: usize| {
+                    w.rings.contains(&(i / n_az))
+                        && w.azimuths.iter().any(|r| r.contains(&(i % n_az)))
+                };
+                for (i, dir) in layout.dirs_body.iter().enumerate() {
+                    let within = dir.angle_between(axis) <= half;
+                    inside += usize::from(within);
+                    windowed += usize::from(in_window(i));
+                    assert!(
+                        !within || in_window(i),
+                        "beam {dir} within {half} of {axis}"
+                    );
+                }
+            }
+        }
+        // The windows are more than every beam.
+        assert!(
+            inside > 10_000 && windowed < 3 * inside,
+            "{inside} {windowed}"
+        );
     }
 }

@@ -135,7 +135,6 @@ impl Lidar {
         let range = self.range_m;
         // The ground returns only to a sensor above it.
         let above_ground = origin_m.z > 0.0;
-        let fan = &self.fan;
         for (beam, &dir_body) in scan.beams.iter_mut().zip(&self.layout.dirs_body) {
             let dir = rot * dir_body;
             let mut best = f64::INFINITY;
@@ -145,11 +144,42 @@ impl Lidar {
                     best = t;
                 }
             }
-            if let Some((t, _)) = fan.cast(dir, best.min(range)) {
-                best = t;
-            }
             beam.dir_world = dir;
             beam.range_m = best;
+        }
+        // Then each obstacle in range, nearest first, against the beams
+        // that can meet its bounding sphere (the others would miss it): each
+        // beam meets the obstacles in the same order, with the same bounds,
+        // as one ray cast against them all.
+        let n_az = self.layout.azimuth_count;
+        let body_from_world = rot.transpose();
+        for k in 0..self.fan.candidate_count() {
+            let window = match self.fan.bounding_sphere(k) {
+                Some((rel_center_m, radius_m)) => {
+                    let dist_m = rel_center_m.length();
+                    let half_angle_rad = (radius_m / dist_m).min(1.0).asin();
+                    self.layout
+                        .window(body_from_world * rel_center_m, half_angle_rad)
+                }
+                None => self.layout.window(DVec3::ZERO, f64::INFINITY),
+            };
+            for ring in window.rings.clone() {
+                for azimuths in &window.azimuths {
+                    let row = ring * n_az;
+                    let Some(beams) = scan.beams.get_mut(row + azimuths.start..row + azimuths.end)
+                    else {
+                        continue;
+                    };
+                    for beam in beams {
+                        if let Some(t) =
+                            self.fan
+                                .cast_candidate(k, beam.dir_world, beam.range_m.min(range))
+                        {
+                            beam.range_m = t;
+                        }
+                    }
+                }
+            }
         }
         if self.dropout > 0.0 || self.noise.is_some() {
             for beam in &mut scan.beams {

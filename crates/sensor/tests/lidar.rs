@@ -556,3 +556,100 @@ fn a_level_ring_turns_with_the_yaw() {
         "{mid:?}"
     );
 }
+
+/// A random shape within `spread_m` of the origin of the world's x-y plane.
+fn random_shape(rng: &mut ChaCha8Rng, spread_m: f64) -> ShapeCfg {
+    let center = DVec3::new(
+        rng.random_range(-spread_m..spread_m),
+        rng.random_range(-spread_m..spread_m),
+        rng.random_range(0.0..20.0),
+    );
+    match rng.random_range(0..3) {
+        0 => ShapeCfg::Sphere {
+            center,
+            radius_m: rng.random_range(0.3..6.0),
+        },
+        1 => ShapeCfg::Box {
+            center,
+            size_m: DVec3::new(
+                rng.random_range(0.5..30.0),
+                rng.random_range(0.5..30.0),
+                rng.random_range(0.5..30.0),
+            ),
+            yaw_deg: rng.random_range(-180.0..180.0),
+        },
+        _ => ShapeCfg::Cylinder {
+            center,
+            radius_m: rng.random_range(0.2..5.0),
+            length_m: rng.random_range(1.0..30.0),
+            axis: unit(rng),
+        },
+    }
+}
+
+/// The scan casts each beam only against the obstacles whose bounding
+/// spheres its cone of beams can meet; every range must be, to the bit, the
+/// one of casting the beam against every obstacle of the fan (nearest first)
+/// after the ground, whatever the layout, the mount, the attitude, and where
+/// the sensor is (inside a bounding sphere, above a box, among many shapes).
+#[test]
+fn a_scan_gives_each_beam_the_range_of_one_ray_cast_against_every_obstacle() {
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let cfgs = [
+        SensorCfg {
+            azimuth_step_deg: 2.0,
+            elevation_step_deg: 4.0,
+            ..SensorCfg::default()
+        },
+        SensorCfg {
+            kind: SensorKind::Lidar2d,
+            ..SensorCfg::default()
+        },
+        SensorCfg {
+            azimuth_fov_deg: 120.0,
+            azimuth_step_deg: 1.5,
+            elevation_deg: [-80.0, 85.0],
+            elevation_step_deg: 5.0,
+            mount: Some(SensorMount::Level),
+            ..SensorCfg::default()
+        },
+    ];
+    let (mut hits, mut beams) = (0usize, 0usize);
+    for round in 0..12 {
+        let shapes: Vec<ObstacleCfg> = (0..rng.random_range(1..40))
+            .map(|_| still(random_shape(&mut rng, 35.0)))
+            .collect();
+        let world = World::from_obstacles(&shapes);
+        for cfg in &cfgs {
+            let mut lidar = Lidar::new(cfg, round);
+            for _ in 0..6 {
+                let origin = DVec3::new(
+                    rng.random_range(-30.0..30.0),
+                    rng.random_range(-30.0..30.0),
+                    rng.random_range(0.5..25.0),
+                );
+                let scan = lidar.scan(&world, 0.0, origin, random_attitude(&mut rng));
+                let fan = world.ray_fan(origin, lidar.range_m());
+                for beam in &scan.beams {
+                    let d = beam.dir_world;
+                    let mut want = f64::INFINITY;
+                    if d.z < 0.0 && origin.z / -d.z <= lidar.range_m() {
+                        want = origin.z / -d.z;
+                    }
+                    if let Some((t, _)) = fan.cast(d, want.min(lidar.range_m())) {
+                        want = t;
+                        hits += 1;
+                    }
+                    assert_eq!(
+                        beam.range_m.to_bits(),
+                        want.to_bits(),
+                        "beam {d} from {origin}: {} against {want}",
+                        beam.range_m
+                    );
+                    beams += 1;
+                }
+            }
+        }
+    }
+    assert!(hits > 20_000, "{hits} obstacle hits of {beams} beams");
+}

@@ -109,6 +109,8 @@ pub(crate) struct Scratch {
     /// Sine and cosine of the beam angles.
     az_sc: Vec<(f64, f64)>,
     el_sc: Vec<(f64, f64)>,
+    /// Corrupt beams of the last scan ([`super::LidarBeam::is_corrupt`]).
+    pub corrupt_beams: u64,
 }
 
 /// The chord between two beam directions (about the angle between them, rad),
@@ -129,15 +131,21 @@ pub(crate) fn cluster_scan(
     origin_m: DVec3,
     s: &mut Scratch,
 ) -> Vec<Cluster> {
+    let count_corrupt =
+        |beams: &[super::LidarBeam]| beams.iter().filter(|b| b.is_corrupt()).count() as u64;
     let n_az = scan.azimuth_count;
     if n_az == 0 {
+        s.corrupt_beams = count_corrupt(&scan.beams);
         return Vec::new();
     }
     let n_ring = scan.ring_count.min(scan.beams.len() / n_az);
     let n = n_ring * n_az;
     if n == 0 || n >= UNLABELED as usize {
+        s.corrupt_beams = count_corrupt(&scan.beams);
         return Vec::new();
     }
+    // Beams beyond the grid are not clustered, only counted.
+    let mut corrupt = count_corrupt(&scan.beams[n..]);
     let max_range = if scan.max_range_m.is_finite() && scan.max_range_m > 0.0 {
         scan.max_range_m.min(MAX_PLAUSIBLE_RANGE_M)
     } else {
@@ -207,20 +215,25 @@ pub(crate) fn cluster_scan(
 
     // Labels of the beams: no return, ground, or a point of an obstacle.
     s.label.clear();
-    s.label.extend(beams.iter().map(|b| {
+    s.label.reserve(n);
+    for b in beams {
         let r = b.range_m;
         // A direction that is not unit (or not finite) is a corrupt beam.
         let unit = (b.dir_world.length_squared() - 1.0).abs() < 0.01;
-        if r > 0.0 && r <= max_range && r.is_finite() && unit {
+        let label = if r > 0.0 && r <= max_range && r.is_finite() && unit {
             if origin_m.z + b.dir_world.z * r < ground {
                 GROUND
             } else {
                 UNLABELED
             }
         } else {
+            // (A beam with a return is neither.)
+            corrupt += u64::from(b.is_corrupt());
             NO_RETURN
-        }
-    }));
+        };
+        s.label.push(label);
+    }
+    s.corrupt_beams = corrupt;
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;
     // One ring says nothing of how tall what it meets is: each point stands

@@ -31,6 +31,15 @@ pub struct LidarBeam {
     pub range_m: f64,
 }
 
+impl LidarBeam {
+    /// Whether the beam is corrupt: a direction that is not finite, or a
+    /// range that is NaN or negative (counted, and treated as no return).
+    #[inline]
+    pub fn is_corrupt(&self) -> bool {
+        !self.dir_world.is_finite() || self.range_m.is_nan() || self.range_m < 0.0
+    }
+}
+
 /// One lidar scan, taken at `t_s` from `origin_m`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LidarScan {
@@ -278,7 +287,10 @@ impl Perception {
     /// assert_eq!(p.obstacles().len(), 1);
     /// assert!((p.obstacles()[0].distance(scan.origin_m) - 10.0).abs() < 1e-9);
     /// ```
-    pub fn update_scan(&mut self, scan: &LidarScan, vehicle: &VehicleState) {
+    ///
+    /// Returns the number of corrupt beams in the scan
+    /// ([`LidarBeam::is_corrupt`]), counted in the clustering's own pass.
+    pub fn update_scan(&mut self, scan: &LidarScan, vehicle: &VehicleState) -> u64 {
         let origin_m = if scan.origin_m.is_finite() {
             scan.origin_m
         } else {
@@ -290,7 +302,7 @@ impl Perception {
             .unwrap_or(0.0);
         if !origin_m.is_finite() {
             self.obstacles.clear();
-            return;
+            return scan.beams.iter().filter(|b| b.is_corrupt()).count() as u64;
         }
         // The sensor's velocity: from the scan origins, else the vehicle's.
         let from_scans = self.last_scan.and_then(|(t0, o0)| {
@@ -306,6 +318,7 @@ impl Perception {
         self.obstacles = self
             .tracker
             .update(&self.cfg, t_s, origin_m, sensor_vel_mps, clusters);
+        self.scratch.corrupt_beams
     }
 
     /// The oracle's exact obstacles at `t_s` replace the obstacle list

@@ -237,12 +237,7 @@ impl Pilot {
             self.counters.range_rejected += 1;
             return;
         }
-        self.counters.beams_rejected += scan
-            .beams
-            .iter()
-            .filter(|b| !b.dir_world.is_finite() || b.range_m.is_nan() || b.range_m < 0.0)
-            .count() as u64;
-        self.perception.update_scan(scan, vehicle);
+        self.counters.beams_rejected += self.perception.update_scan(scan, vehicle);
         self.range_seen(scan.t_s);
     }
 

@@ -67,39 +67,68 @@ impl RayFan {
     pub fn cast(&self, dir: DVec3, max_m: f64) -> Option<(f64, usize)> {
         let mut best = max_m.min(self.max_range_m);
         let mut hit = None;
-        let mut inv_dir: Option<DVec3> = None;
         for item in &self.items {
-            if !item.inside_bound {
-                // The ray must cross the bounding sphere before `best`.
-                let b = dir.dot(item.rel_center_m);
-                if b < 0.0 {
-                    continue;
-                }
-                let half_chord_sq = item.radius_sq_m2 - (item.dist_sq_m2 - b * b);
-                if half_chord_sq < 0.0 {
-                    continue;
-                }
-                let beyond = b - best;
-                if beyond > 0.0 && beyond * beyond > half_chord_sq {
-                    continue;
-                }
-            }
-            // And its bounding box before `best` (slabs; a NaN from a ray in
-            // a face plane is ignored by min/max, a grazing miss).
-            let inv = *inv_dir.get_or_insert_with(|| dir.recip());
-            let t1 = item.rel_min_m * inv;
-            let t2 = item.rel_max_m * inv;
-            let enter = t1.min(t2).max_element().max(0.0);
-            let leave = t1.max(t2).min_element();
-            if leave < enter || enter > best {
-                continue;
-            }
-            if let Some(t) = item.seen.cast(dir, best) {
+            if let Some(t) = item.cast(dir, best) {
                 best = t;
                 hit = Some((t, item.index));
             }
         }
         hit
+    }
+
+    /// The ray along the unit vector `dir` against the fan's `k`-th obstacle
+    /// (nearest first, `k < candidate_count()`) within `max_m` (m, capped at
+    /// the fan's range): its distance, m. Casting a ray against the
+    /// obstacles in order, each with the bound left by the last hit, gives
+    /// [`RayFan::cast`]'s answer; an obstacle the ray cannot meet (outside
+    /// [`RayFan::bounding_sphere`]) may be left out.
+    #[inline]
+    pub fn cast_candidate(&self, k: usize, dir: DVec3, max_m: f64) -> Option<f64> {
+        self.items
+            .get(k)
+            .and_then(|item| item.cast(dir, max_m.min(self.max_range_m)))
+    }
+
+    /// The bounding sphere of the fan's `k`-th obstacle: its centre relative
+    /// to the origin (m) and its radius (m); `None` when the origin lies
+    /// inside it (every ray may meet it) or `k` is out of range.
+    pub fn bounding_sphere(&self, k: usize) -> Option<(DVec3, f64)> {
+        let item = self.items.get(k)?;
+        (!item.inside_bound).then(|| (item.rel_center_m, item.radius_sq_m2.sqrt()))
+    }
+}
+
+impl FanItem {
+    /// The ray along the unit vector `dir` against this obstacle within
+    /// `best` (m): its distance, m.
+    #[inline]
+    fn cast(&self, dir: DVec3, best: f64) -> Option<f64> {
+        if !self.inside_bound {
+            // The ray must cross the bounding sphere before `best`.
+            let b = dir.dot(self.rel_center_m);
+            if b < 0.0 {
+                return None;
+            }
+            let half_chord_sq = self.radius_sq_m2 - (self.dist_sq_m2 - b * b);
+            if half_chord_sq < 0.0 {
+                return None;
+            }
+            let beyond = b - best;
+            if beyond > 0.0 && beyond * beyond > half_chord_sq {
+                return None;
+            }
+        }
+        // And its bounding box before `best` (slabs; a NaN from a ray in
+        // a face plane is ignored by min/max, a grazing miss).
+        let inv = dir.recip();
+        let t1 = self.rel_min_m * inv;
+        let t2 = self.rel_max_m * inv;
+        let enter = t1.min(t2).max_element().max(0.0);
+        let leave = t1.max(t2).min_element();
+        if leave < enter || enter > best {
+            return None;
+        }
+        self.seen.cast(dir, best)
     }
 }
 
