@@ -110,14 +110,6 @@ impl Lidar {
         scan.ring_count = self.layout.ring_count;
         scan.azimuth_wraps = self.layout.azimuth_wraps;
         scan.beams.clear();
-        scan.beams.resize(
-            self.layout.beam_count(),
-            LidarBeam {
-                dir_world: DVec3::ZERO,
-                range_m: f64::INFINITY,
-            },
-        );
-
         world.ray_fan_into(origin_m, self.range_m, &mut self.fan);
         let attitude = world_from_body.normalize();
         let rot = if self.level {
@@ -135,18 +127,21 @@ impl Lidar {
         let range = self.range_m;
         // The ground returns only to a sensor above it.
         let above_ground = origin_m.z > 0.0;
-        for (beam, &dir_body) in scan.beams.iter_mut().zip(&self.layout.dirs_body) {
-            let dir = rot * dir_body;
-            let mut best = f64::INFINITY;
-            if above_ground && dir.z < 0.0 {
-                let t = origin_m.z / -dir.z;
-                if t <= range {
-                    best = t;
+        scan.beams
+            .extend(self.layout.dirs_body.iter().map(|&dir_body| {
+                let dir = rot * dir_body;
+                let mut best = f64::INFINITY;
+                if above_ground && dir.z < 0.0 {
+                    let t = origin_m.z / -dir.z;
+                    if t <= range {
+                        best = t;
+                    }
                 }
-            }
-            beam.dir_world = dir;
-            beam.range_m = best;
-        }
+                LidarBeam {
+                    dir_world: dir,
+                    range_m: best,
+                }
+            }));
         // Then each obstacle in range, nearest first, against the beams
         // that can meet its bounding sphere (the others would miss it): each
         // beam meets the obstacles in the same order, with the same bounds,

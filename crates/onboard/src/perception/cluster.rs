@@ -219,8 +219,11 @@ pub(crate) fn cluster_scan(
     for b in beams {
         let r = b.range_m;
         // A direction that is not unit (or not finite) is a corrupt beam.
-        let unit = (b.dir_world.length_squared() - 1.0).abs() < 0.01;
-        let label = if r > 0.0 && r <= max_range && r.is_finite() && unit {
+        let label = if r > 0.0
+            && r <= max_range
+            && r.is_finite()
+            && (b.dir_world.length_squared() - 1.0).abs() < 0.01
+        {
             if origin_m.z + b.dir_world.z * r < ground {
                 GROUND
             } else {
