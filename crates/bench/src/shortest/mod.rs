@@ -37,6 +37,9 @@ pub use refine::path_length_m;
 /// `d0 - CHECK_SLACK_M` at worst (a tangent to an obstacle counts as free).
 pub const CHECK_SLACK_M: f64 = 1e-4;
 
+/// Margin of the bounds test that skips a segment in [`Corridor::contains_within`], m.
+const WITHIN_MARGIN_M: f64 = 1e-6;
+
 /// Default grid cell, m.
 pub const DEFAULT_CELL_M: f64 = 2.0;
 
@@ -70,7 +73,7 @@ impl Corridor {
 
     /// Whether `p` lies within the band or a zone, each widened by `slack_m`.
     pub fn contains_within(&self, p: DVec2, slack_m: f64) -> bool {
-        self.distance_m(p) <= self.half_width_m + slack_m
+        polyline_within(&self.points_m, p, self.half_width_m + slack_m)
             || self
                 .zones_m
                 .iter()
@@ -122,6 +125,25 @@ impl Corridor {
 /// The distance from `p` to a polyline (a single point if it has one), m.
 pub fn polyline_distance_m(points: &[DVec2], p: DVec2) -> f64 {
     polyline_nearest(points, p).0
+}
+
+/// Whether `p` is within `limit_m` (m) of a polyline: the same answer as
+/// `polyline_distance_m(points, p) <= limit_m`, with the segments whose
+/// bounds widened by the limit (and a margin far above rounding) leave `p`
+/// out skipped, and the first near enough ending the search.
+fn polyline_within(points: &[DVec2], p: DVec2, limit_m: f64) -> bool {
+    if points.len() < 2 || !limit_m.is_finite() {
+        return polyline_distance_m(points, p) <= limit_m;
+    }
+    let reach = DVec2::splat(limit_m.max(0.0) + WITHIN_MARGIN_M);
+    points.windows(2).any(|w| {
+        let (lo, hi) = (w[0].min(w[1]) - reach, w[0].max(w[1]) + reach);
+        if p.cmplt(lo).any() || p.cmpgt(hi).any() {
+            return false;
+        }
+        let (_, q) = closest_on_segment(p.extend(0.0), w[0].extend(0.0), w[1].extend(0.0));
+        p.distance(q.truncate()) <= limit_m
+    })
 }
 
 /// The distance from `p` to a polyline and its nearest point.
@@ -297,4 +319,42 @@ pub fn shortest_path(q: &PathQuery<'_>) -> Option<ShortestPath> {
         points_m,
         expansions,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The corridor test with skipped segments answers as the distance to
+    /// the whole polyline does, at the band's edge too.
+    #[test]
+    fn within_is_the_distance_to_the_whole_polyline_against_the_limit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut inside, mut total) = (0, 0);
+        for n in [1usize, 2, 5, 80] {
+            let mut p = DVec2::ZERO;
+            let points: Vec<DVec2> = (0..n)
+                .map(|_| {
+                    p += DVec2::new(rng.random_range(-5.0..20.0), rng.random_range(-15.0..15.0));
+                    p
+                })
+                .collect();
+            for _ in 0..3000 {
+                let q = points[rng.random_range(0..n)]
+                    + DVec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+                let limit = rng.random_range(0.0..12.0);
+                let d = polyline_distance_m(&points, q);
+                // Exactly at the limit, from either side.
+                for limit in [limit, d, d.next_up(), d.next_down()] {
+                    let want = d <= limit;
+                    assert_eq!(polyline_within(&points, q, limit), want, "{q} {limit}");
+                    inside += usize::from(want);
+                    total += 1;
+                }
+            }
+        }
+        assert!(inside > total / 3 && inside < total, "{inside} of {total}");
+    }
 }
