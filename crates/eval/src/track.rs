@@ -133,10 +133,11 @@ impl FollowTrack {
         // skipped (with a slack far above rounding): the answer is that of
         // the plain search.
         let bound2 = self
-            .blocks_m
+            .points_m
             .iter()
-            .enumerate()
-            .map(|(b, _)| (p_m - self.points_m[b * BLOCK_SEGMENTS]).length_squared())
+            .step_by(BLOCK_SEGMENTS)
+            .take(self.blocks_m.len())
+            .map(|&first| (p_m - first).length_squared())
             .fold(f64::INFINITY, f64::min);
         let mut best = (f64::INFINITY, 0usize, 0.0f64, self.points_m[0]);
         for (b, &(lo, hi)) in self.blocks_m.iter().enumerate() {

@@ -101,16 +101,21 @@ impl BeamLayout {
         self.dirs_body.len()
     }
 
+    /// The window of every beam.
+    pub fn all_beams(&self) -> BeamWindow {
+        BeamWindow {
+            rings: 0..self.ring_count,
+            azimuths: [0..self.azimuth_count, 0..0, 0..0],
+        }
+    }
+
     /// The beams whose nominal directions may lie within `half_angle_rad`
     /// (rad) of the body-frame direction `axis_body` (any length): every beam
     /// within the cone is in the window (the window may hold more). A
-    /// non-finite or zero axis, or a cone of half a turn or more, gives every
-    /// beam.
+    /// non-finite or zero axis, or a half-angle of 90 deg or more (or NaN),
+    /// gives [`BeamLayout::all_beams`].
     pub fn window(&self, axis_body: DVec3, half_angle_rad: f64) -> BeamWindow {
-        let all = BeamWindow {
-            rings: 0..self.ring_count,
-            azimuths: [0..self.azimuth_count, 0..0, 0..0],
-        };
+        let all = self.all_beams();
         let half = half_angle_rad + CONE_SLACK_RAD;
         let horizontal = axis_body.x.hypot(axis_body.y);
         if !(half < FRAC_PI_2 && axis_body.is_finite() && (horizontal > 0.0 || axis_body.z != 0.0))

@@ -156,7 +156,8 @@ impl Lidar {
                     self.layout
                         .window(body_from_world * rel_center_m, half_angle_rad)
                 }
-                None => self.layout.window(DVec3::ZERO, f64::INFINITY),
+                // The origin inside its bounding sphere: any beam may meet it.
+                None => self.layout.all_beams(),
             };
             for ring in window.rings.clone() {
                 for azimuths in &window.azimuths {

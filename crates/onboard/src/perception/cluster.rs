@@ -13,7 +13,7 @@
 use glam::DVec3;
 
 use super::obstacle::SUPPORT_TIE_M;
-use super::{LidarScan, PerceptionConfig, SurfacePoint};
+use super::{count_corrupt, LidarScan, PerceptionConfig, SurfacePoint};
 
 /// Labels of the beams in the scratch grid that are not (yet) in a cluster.
 const NO_RETURN: u32 = u32::MAX;
@@ -109,8 +109,6 @@ pub(crate) struct Scratch {
     /// Sine and cosine of the beam angles.
     az_sc: Vec<(f64, f64)>,
     el_sc: Vec<(f64, f64)>,
-    /// Corrupt beams of the last scan ([`super::LidarBeam::is_corrupt`]).
-    pub corrupt_beams: u64,
 }
 
 /// The chord between two beam directions (about the angle between them, rad),
@@ -124,25 +122,22 @@ fn chord(a: DVec3, b: DVec3) -> f64 {
     }
 }
 
-/// Clusters `scan`, taken from `origin_m` (finite).
+/// Clusters `scan`, taken from `origin_m` (finite); also the number of its
+/// corrupt beams ([`super::LidarBeam::is_corrupt`]), counted in the same pass.
 pub(crate) fn cluster_scan(
     cfg: &PerceptionConfig,
     scan: &LidarScan,
     origin_m: DVec3,
     s: &mut Scratch,
-) -> Vec<Cluster> {
-    let count_corrupt =
-        |beams: &[super::LidarBeam]| beams.iter().filter(|b| b.is_corrupt()).count() as u64;
+) -> (Vec<Cluster>, u64) {
     let n_az = scan.azimuth_count;
     if n_az == 0 {
-        s.corrupt_beams = count_corrupt(&scan.beams);
-        return Vec::new();
+        return (Vec::new(), count_corrupt(&scan.beams));
     }
     let n_ring = scan.ring_count.min(scan.beams.len() / n_az);
     let n = n_ring * n_az;
     if n == 0 || n >= UNLABELED as usize {
-        s.corrupt_beams = count_corrupt(&scan.beams);
-        return Vec::new();
+        return (Vec::new(), count_corrupt(&scan.beams));
     }
     // Beams beyond the grid are not clustered, only counted.
     let mut corrupt = count_corrupt(&scan.beams[n..]);
@@ -236,7 +231,6 @@ pub(crate) fn cluster_scan(
         };
         s.label.push(label);
     }
-    s.corrupt_beams = corrupt;
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;
     // One ring says nothing of how tall what it meets is: each point stands
@@ -360,7 +354,7 @@ pub(crate) fn cluster_scan(
             column_top_m,
         ));
     }
-    clusters
+    (clusters, corrupt)
 }
 
 /// The cluster of `s.members`; with `column_top_m` (a one-ring scan) each

@@ -40,6 +40,11 @@ impl LidarBeam {
     }
 }
 
+/// The number of corrupt beams among `beams` ([`LidarBeam::is_corrupt`]).
+pub(crate) fn count_corrupt(beams: &[LidarBeam]) -> u64 {
+    beams.iter().filter(|b| b.is_corrupt()).count() as u64
+}
+
 /// One lidar scan, taken at `t_s` from `origin_m`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LidarScan {
@@ -302,7 +307,7 @@ impl Perception {
             .unwrap_or(0.0);
         if !origin_m.is_finite() {
             self.obstacles.clear();
-            return scan.beams.iter().filter(|b| b.is_corrupt()).count() as u64;
+            return count_corrupt(&scan.beams);
         }
         // The sensor's velocity: from the scan origins, else the vehicle's.
         let from_scans = self.last_scan.and_then(|(t0, o0)| {
@@ -314,11 +319,12 @@ impl Perception {
             .or_else(|| vehicle.vel_mps.is_finite().then_some(vehicle.vel_mps))
             .unwrap_or(DVec3::ZERO);
         self.last_scan = Some((t_s, origin_m));
-        let clusters = cluster::cluster_scan(&self.cfg, scan, origin_m, &mut self.scratch);
+        let (clusters, corrupt_beams) =
+            cluster::cluster_scan(&self.cfg, scan, origin_m, &mut self.scratch);
         self.obstacles = self
             .tracker
             .update(&self.cfg, t_s, origin_m, sensor_vel_mps, clusters);
-        self.scratch.corrupt_beams
+        corrupt_beams
     }
 
     /// The oracle's exact obstacles at `t_s` replace the obstacle list
