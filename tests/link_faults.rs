@@ -98,7 +98,7 @@ fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> 
         serde_json::from_str(&read(&fly_out, "fly-summary.json")).expect("fly-summary.json");
     let counts = relay.counts();
     eprintln!(
-        "{name}: {} (min clearance {:.2} m, tracking RMS {:.1} m); fly: {} setpoints, {:.1} Hz, engaged {:.1} s, stop: {}; relay: {:?}",
+        "{name}: {} (min clearance {:.2} m, tracking RMS {:.1} m); fly: {} setpoints, {:.1} Hz, engaged {:.1} s, stop: {}, frames lost {}, cells filled {}, round trip {} s; relay: {:?}",
         metrics["outcome"],
         metrics["min_clearance_m"].as_f64().unwrap_or(f64::INFINITY),
         metrics["tracking_error_rms_m"].as_f64().unwrap_or(f64::NAN),
@@ -106,6 +106,9 @@ fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> 
         fly_summary["setpoint_rate_hz"].as_f64().unwrap_or(0.0),
         fly_summary["engaged_s"].as_f64().unwrap_or(0.0),
         fly_summary["stop_reason"],
+        fly_summary["counters"]["frames_lost"],
+        fly_summary["counters"]["points_filled"],
+        fly_summary["link_round_trip_s"],
         counts
     );
     Flight {
@@ -206,30 +209,39 @@ fn ten_percent_loss_each_way_keeps_the_setpoint_stream_and_offboard() {
         f.counts
     );
     assert_stream_kept(&f, "10 % loss");
+    // The lost frames are seen in the senders' sequence numbers, and the
+    // point sets they came out of are filled from the last sets.
+    let lost = f.fly["counters"]["frames_lost"].as_u64().unwrap_or(0);
+    let filled = f.fly["counters"]["points_filled"].as_u64().unwrap_or(0);
+    assert!(lost >= f.counts.dropped / 2 && filled > 100, "{}", f.fly);
 }
 
 #[test]
 fn a_100_ms_delay_with_30_ms_jitter_keeps_the_setpoint_stream_and_offboard() {
     let f = fly_through("link-delay100", delay_100_ms(), 2);
     assert_stream_kept(&f, "100 ms delay");
+    // TIMESYNC measures the round trip on the autopilot's clock: twice the
+    // 85 ms, plus up to twice the 30 ms jitter, plus the two ends' steps.
+    let trip = f.fly["link_round_trip_s"].as_f64().unwrap_or(0.0);
+    assert!((0.15..=0.35).contains(&trip), "round trip {trip} s");
 }
 
 /// The target, not met: with 10 % loss each way the side-step round
-/// experiment 1's box comes about 1 m closer than without, and touches it or
-/// nearly (measured here: min clearance -0.02, -0.01 and +0.01 m in three
-/// flights, 1.06 to 1.17 m through the faultless relay). Run with `--ignored`.
+/// experiment 1's box is begun late in some flights and touches it
+/// (measured here: completed 5 of 8 flights, the others at -0.03 to -0.01 m;
+/// 1.06 to 1.17 m through the faultless relay). Run with `--ignored`.
 #[test]
-#[ignore = "known failure: touches experiment 1's box in most flights (docs/flying.md, Link faults)"]
+#[ignore = "known failure: touches experiment 1's box in some flights (docs/flying.md, Link faults)"]
 fn ten_percent_loss_each_way_completes_without_a_collision() {
     let f = fly_through("link-loss10-target", ten_percent_loss(), 1);
     assert_completed(&f, "10 % loss");
 }
 
 /// The target, not met: with 100 ms of delay (30 ms jitter) the
-/// box is touched (min clearance -0.00 and -0.03 m in two flights). Run with
-/// `--ignored`.
+/// box is touched in most flights (completed 3 of 8 here, the others at
+/// -0.03 to -0.00 m). Run with `--ignored`.
 #[test]
-#[ignore = "known failure: collides with experiment 1's box (docs/flying.md, Link faults)"]
+#[ignore = "known failure: collides with experiment 1's box in most flights (docs/flying.md, Link faults)"]
 fn a_100_ms_delay_completes_without_a_collision() {
     let f = fly_through("link-delay100-target", delay_100_ms(), 2);
     assert_completed(&f, "100 ms delay");

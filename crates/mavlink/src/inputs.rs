@@ -351,26 +351,64 @@ pub struct RawCloud {
     pub points_body_m: Vec<DVec3>,
     /// The sensor's maximum range, m.
     pub max_range_m: f64,
+    /// Frames may have been lost from it (a gap in its sender's sequence
+    /// while it was gathered): its empty cells are not known to be free.
+    pub lossy: bool,
 }
 
 impl RawCloud {
     /// The points binned into `grid` as a [`LidarScan`] from `pose`: the
     /// nearest point of each cell; cells without a point are no return.
     pub fn to_scan(&self, pose: &Pose, grid: &Grid3d) -> LidarScan {
+        self.to_scan_filled(pose, grid, &[]).0
+    }
+
+    /// [`RawCloud::to_scan`], with `fill_body_m` (points in the body frame
+    /// of `pose`, m) put only into the cells that none of the set's own
+    /// points fall in, the nearest per cell; also returns the indices of
+    /// the fill points that gave a cell its return.
+    pub fn to_scan_filled(
+        &self,
+        pose: &Pose,
+        grid: &Grid3d,
+        fill_body_m: &[DVec3],
+    ) -> (LidarScan, Vec<usize>) {
         let n_az = grid.azimuth_count();
         let n = n_az * grid.ring_count;
         let mut best = vec![f64::INFINITY; n];
         let mut point = vec![DVec3::ZERO; n];
-        for &p in &self.points_body_m {
+        let mut from_fill: Vec<Option<usize>> = vec![None; n];
+        let mut bin = |p: DVec3, fill: Option<usize>, best: &mut [f64]| {
             let r = p.length();
             if !(r > 0.0 && r.is_finite()) {
-                continue;
+                return;
             }
             if let Some((ring, az)) = grid.cell(p / r) {
                 let i = ring * n_az + az;
                 if r < best[i] {
                     best[i] = r;
                     point[i] = p;
+                    from_fill[i] = fill;
+                }
+            }
+        };
+        for &p in &self.points_body_m {
+            bin(p, None, &mut best);
+        }
+        if !fill_body_m.is_empty() {
+            // The set's own cells are closed to the fill: their best is
+            // taken as nearer than any point.
+            let own: Vec<bool> = best.iter().map(|b| b.is_finite()).collect();
+            let mut fill_best: Vec<f64> = own
+                .iter()
+                .map(|&o| if o { 0.0 } else { f64::INFINITY })
+                .collect();
+            for (k, &p) in fill_body_m.iter().enumerate() {
+                bin(p, Some(k), &mut fill_best);
+            }
+            for (b, (f, o)) in best.iter_mut().zip(fill_best.iter().zip(&own)) {
+                if !o {
+                    *b = *f;
                 }
             }
         }
@@ -390,7 +428,7 @@ impl RawCloud {
                 }
             })
             .collect();
-        LidarScan {
+        let scan = LidarScan {
             t_s: self.t_s,
             origin_m: pose.pos_m,
             max_range_m: self.max_range_m,
@@ -398,7 +436,77 @@ impl RawCloud {
             ring_count: grid.ring_count,
             azimuth_wraps: true,
             beams,
+        };
+        (scan, from_fill.into_iter().flatten().collect())
+    }
+}
+
+/// Fills the gaps that lost frames leave in a point set (`[obstacle_3d]
+/// fill_lost_s`): a set from which frames were lost has cells with no
+/// point that are not known to be free (a lost datagram takes about 30
+/// points at once, a patch of a face); those cells take the points of the
+/// last sets, no older than the hold, seen from where the vehicle is now.
+/// A set without loss is used as it came. What it holds is world-frame
+/// (ENU) points with the time they were measured.
+#[derive(Debug, Clone, Default)]
+pub struct LossFill {
+    hold_s: f64,
+    held: Vec<(DVec3, f64)>,
+    /// Cells filled so far from earlier sets.
+    pub filled: u64,
+}
+
+impl LossFill {
+    /// A fill that keeps points `hold_s` seconds (0: never fills).
+    pub fn new(hold_s: f64) -> LossFill {
+        LossFill {
+            hold_s: if hold_s.is_finite() {
+                hold_s.max(0.0)
+            } else {
+                0.0
+            },
+            held: Vec::new(),
+            filled: 0,
         }
+    }
+
+    /// `cloud` as a scan from `pose` ([`RawCloud::to_scan`]), its empty
+    /// cells filled from the held points when it is lossy; its points (and
+    /// the fill it took) are held for the next sets.
+    pub fn scan(&mut self, cloud: &RawCloud, pose: &Pose, grid: &Grid3d) -> LidarScan {
+        let body_from_world = pose.world_from_body.inverse();
+        let mut fill_body: Vec<DVec3> = Vec::new();
+        let mut fill_t: Vec<f64> = Vec::new();
+        if cloud.lossy && self.hold_s > 0.0 {
+            for &(p_m, t_s) in &self.held {
+                let age_s = cloud.t_s - t_s;
+                let rel = body_from_world * (p_m - pose.pos_m);
+                let r = rel.length();
+                if (0.0..=self.hold_s).contains(&age_s) && r > 0.0 && r <= cloud.max_range_m {
+                    fill_body.push(rel);
+                    fill_t.push(t_s);
+                }
+            }
+        }
+        let (scan, used) = cloud.to_scan_filled(pose, grid, &fill_body);
+        self.filled += used.len() as u64;
+        self.held.clear();
+        self.held.extend(
+            cloud
+                .points_body_m
+                .iter()
+                .map(|&p| (pose.pos_m + pose.world_from_body * p, cloud.t_s)),
+        );
+        self.held.extend(
+            used.into_iter()
+                .map(|k| (pose.pos_m + pose.world_from_body * fill_body[k], fill_t[k])),
+        );
+        scan
+    }
+
+    /// Forgets what it holds (the autopilot restarted).
+    pub fn reset(&mut self) {
+        self.held.clear();
     }
 }
 
@@ -414,6 +522,7 @@ pub struct CloudAssembler {
     open_ms: u32,
     closed: bool,
     ready: Option<RawCloud>,
+    loss_pending: bool,
     /// Points outside their message's [min, max] distance (ignored, as ArduPilot does).
     pub out_of_range: u64,
 }
@@ -449,6 +558,7 @@ impl CloudAssembler {
                 t_s: f64::from(t) * 1e-3,
                 points_body_m: Vec::new(),
                 max_range_m: max_d,
+                lossy: std::mem::take(&mut self.loss_pending),
             });
             self.open_ms = t;
             self.closed = false;
@@ -464,6 +574,20 @@ impl CloudAssembler {
             }
         }
         Ok(())
+    }
+
+    /// Frames were lost on the link from the sender of the points: the
+    /// set being gathered (and the one handed over and not taken yet) may
+    /// have lost points, and so may the next set to open (the lost frames
+    /// may have been its first).
+    pub fn on_loss(&mut self) {
+        for c in [self.open.as_mut(), self.ready.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            c.lossy = true;
+        }
+        self.loss_pending = true;
     }
 
     /// A vehicle state of time `t_s` arrived: a set no newer than it is complete.

@@ -7,7 +7,9 @@
 //! The layers: [`link`] (UDP, TCP, serial bytes), [`codec`] (MAVLink frames,
 //! counted when malformed), [`frames`] and [`geodetic`] (NED, FRD and
 //! latitude/longitude exist only there), [`inputs`] (messages to the
-//! pilot's inputs), [`modes`] (PX4 and ArduPilot flight modes), [`fly`].
+//! pilot's inputs), [`modes`] (PX4 and ArduPilot flight modes),
+//! [`sequence`] (frames lost on the link), [`timesync`] (its round trip),
+//! [`fly`].
 
 #![warn(missing_docs)]
 
@@ -18,5 +20,7 @@ pub mod geodetic;
 pub mod inputs;
 pub mod link;
 pub mod modes;
+pub mod sequence;
+pub mod timesync;
 
 pub use fly::{fly, FlyOptions, FlyOutcome};

@@ -12,7 +12,7 @@ use escapefield_sim::{steps_per, Simulation, PHYSICS_DT_S};
 use glam::DVec3;
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavFrame, MavMessage, MavModeFlag, MavSeverity, MavState, MavType,
-    POSITION_TARGET_LOCAL_NED_DATA,
+    POSITION_TARGET_LOCAL_NED_DATA, TIMESYNC_DATA,
 };
 
 use super::autopilot::{Autopilot, Mode, Request};
@@ -517,6 +517,17 @@ impl<'a> Face<'a> {
                         ));
                     }
                 }
+                return;
+            }
+            MavMessage::TIMESYNC(ts) if ts.tc1 == 0 && ours(ts.target_system) => {
+                // As PX4 and ArduPilot answer: our clock (boot time, ns)
+                // beside the requester's, mirrored.
+                self.push(&MavMessage::TIMESYNC(TIMESYNC_DATA {
+                    tc1: ((t_s * 1e9).round() as i64).max(1),
+                    ts1: ts.ts1,
+                    target_system: f.system_id,
+                    target_component: f.component_id,
+                }));
                 return;
             }
             MavMessage::PARAM_REQUEST_READ(r) if ours(r.target_system) => {

@@ -184,6 +184,10 @@ pub struct Obstacle3dSection {
     pub elevation_deg: [f64; 2],
     /// Elevation step, deg.
     pub elevation_step_deg: f64,
+    /// A point set from which frames were lost on the link fills its empty
+    /// cells with the points of the sets up to this old, s (0: off, the
+    /// empty cells are free; docs/flying.md, "Link faults").
+    pub fill_lost_s: f64,
 }
 
 impl Default for Obstacle3dSection {
@@ -192,6 +196,7 @@ impl Default for Obstacle3dSection {
             azimuth_step_deg: 2.0,
             elevation_deg: [-45.0, 45.0],
             elevation_step_deg: 6.0,
+            fill_lost_s: 0.3,
         }
     }
 }
@@ -360,6 +365,14 @@ impl FlyConfig {
             return Err(value_error(
                 "obstacle_3d.elevation_step_deg",
                 format!("must be in [0.1, 90] deg, got {}", o.elevation_step_deg),
+            ));
+        }
+        // Longer than two seconds a held point is no longer where it was
+        // seen (a mover), and a stale picture is worse than a gap.
+        if !(o.fill_lost_s.is_finite() && (0.0..=2.0).contains(&o.fill_lost_s)) {
+            return Err(value_error(
+                "obstacle_3d.fill_lost_s",
+                format!("must be in [0, 2] s, got {}", o.fill_lost_s),
             ));
         }
         if !o

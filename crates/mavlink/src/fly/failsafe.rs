@@ -28,6 +28,19 @@ impl Fly<'_> {
             }
             return;
         };
+        if self
+            .last_timesync_sent
+            .is_none_or(|t| now.duration_since(t) >= Duration::from_secs(1))
+        {
+            self.last_timesync_sent = Some(now);
+            let (tc1, ts1) = self.round_trip.request(self.timesync_now_ns());
+            self.send(&MavMessage::TIMESYNC(TIMESYNC_DATA {
+                tc1,
+                ts1,
+                target_system: ap.system_id,
+                target_component: ap.component_id,
+            }));
+        }
         if ap.last_heartbeat.elapsed().as_secs_f64() > self.failsafe().link_lost_s {
             self.stop(StopReason::LinkLost);
             return;

@@ -242,6 +242,12 @@ pub struct FlyCounters {
     pub scans_3d: u64,
     /// 3-D points outside their min/max distance (scan markers included).
     pub points_out_of_range: u64,
+    /// Frames missing from the autopilot's and the GME's sequence numbers
+    /// (lost on the link).
+    pub frames_lost: u64,
+    /// Cells of 3-D point sets with lost frames filled from earlier sets
+    /// (`obstacle_3d.fill_lost_s`).
+    pub points_filled: u64,
     /// GME reports used.
     pub gme_reports: u64,
     /// GME reports dropped because the local origin was not known yet.
@@ -284,6 +290,9 @@ pub struct FlySummary {
     pub setpoint_rate_wall_hz: f64,
     /// Autopilot time engaged, s.
     pub engaged_s: f64,
+    /// The link's round trip in autopilot seconds (TIMESYNC, the median of
+    /// the last answers), s; `null` when the autopilot did not answer.
+    pub link_round_trip_s: Option<f64>,
     /// Events: (autopilot time s, text).
     pub events: Vec<(f64, String)>,
 }

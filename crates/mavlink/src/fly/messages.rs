@@ -9,6 +9,14 @@ impl Fly<'_> {
         if f.system_id == m.system_id && f.component_id == m.component_id {
             return; // our own messages echoed by a router
         }
+        let lost = self
+            .sequences
+            .observe(f.system_id, f.component_id, f.sequence);
+        self.counters.frames_lost = self.sequences.lost;
+        if lost > 0 && self.ap.is_some_and(|ap| ap.system_id == f.system_id) {
+            // Range points come from the autopilot's system: some may be lost.
+            self.clouds.on_loss();
+        }
         if self.ap.is_none() {
             if let MavMessage::HEARTBEAT(hb) = &f.msg {
                 self.maybe_autopilot(&f, hb);
@@ -118,6 +126,21 @@ impl Fly<'_> {
                 }
             }
             MavMessage::PARAM_VALUE(p) if from_autopilot => self.param_value(p),
+            MavMessage::TIMESYNC(ts) if from_autopilot => {
+                let now_ns = self.timesync_now_ns();
+                let ours = ts.target_system == 0 || ts.target_system == m.system_id;
+                if ts.tc1 == 0 && ours {
+                    // The autopilot syncs with us (PX4 does): answer it.
+                    self.send(&MavMessage::TIMESYNC(TIMESYNC_DATA {
+                        tc1: now_ns,
+                        ts1: ts.ts1,
+                        target_system: f.system_id,
+                        target_component: f.component_id,
+                    }));
+                } else if ours {
+                    self.round_trip.answer(ts.tc1, ts.ts1, now_ns);
+                }
+            }
             MavMessage::HOME_POSITION(h) => {
                 let home_m = ned_to_enu([f64::from(h.x), f64::from(h.y), f64::from(h.z)]);
                 let g = LatLonAlt::from_int(h.latitude, h.longitude, h.altitude);
@@ -280,6 +303,9 @@ impl Fly<'_> {
                 self.poses = PoseHistory::default();
                 self.next_tick_s = None;
                 self.pilot.reset();
+                self.fill.reset();
+                self.round_trip.reset();
+                self.sequences.reset();
                 self.last_gme_fix = None;
                 self.activate = true;
             }

@@ -34,7 +34,7 @@ use glam::{DQuat, DVec3};
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavFrame, MavLandedState, MavMessage, MavModeFlag, MavResult, MavState,
     MavType, PositionTargetTypemask, HEARTBEAT_DATA, PARAM_REQUEST_READ_DATA, PARAM_VALUE_DATA,
-    SET_POSITION_TARGET_LOCAL_NED_DATA,
+    SET_POSITION_TARGET_LOCAL_NED_DATA, TIMESYNC_DATA,
 };
 
 use crate::codec::{Decoder, Encoder, Frame};
@@ -43,10 +43,12 @@ use crate::geodetic::{LatLonAlt, LocalOrigin};
 use crate::inputs::{
     boot_time_of_usec, decode_distance_sensor, decode_obstacle_distance, gme_from_follow_target,
     gme_from_global_position, vehicle_state, vertical_reading, CloudAssembler, GmeFix, Grid3d,
-    Pose, PoseHistory, RawRing,
+    LossFill, Pose, PoseHistory, RawRing,
 };
 use crate::link::{Link, LinkError};
 use crate::modes::{follow_mode, is_follow_mode, mode_name, px4_main_sub, Firmware};
+use crate::sequence::SequenceWatch;
+use crate::timesync::RoundTrip;
 use config::{FlyConfig, GmeSource, SourceTimestamps};
 use engage::{Phase, StopReason};
 use log::{FlyCounters, FlyRow, FlySummary};
@@ -156,6 +158,10 @@ struct Fly<'a> {
     home_m: Option<DVec3>,
     pending_ring: Option<RawRing>,
     clouds: CloudAssembler,
+    fill: LossFill,
+    sequences: SequenceWatch,
+    round_trip: RoundTrip,
+    last_timesync_sent: Option<Instant>,
     phase: Phase,
     next_tick_s: Option<f64>,
     period_s: f64,
@@ -267,6 +273,10 @@ impl<'a> Fly<'a> {
             home_m: None,
             pending_ring: None,
             clouds: CloudAssembler::default(),
+            fill: LossFill::new(cfg.obstacle_3d.fill_lost_s),
+            sequences: SequenceWatch::default(),
+            round_trip: RoundTrip::default(),
+            last_timesync_sent: None,
             phase: Phase::WaitAutopilot,
             next_tick_s: None,
             period_s,
@@ -471,6 +481,14 @@ impl<'a> Fly<'a> {
         self.tick(t_s);
     }
 
+    /// Our clock for TIMESYNC, ns since `fly` started (never 0, which
+    /// marks a request).
+    fn timesync_now_ns(&self) -> i64 {
+        i64::try_from(self.started.elapsed().as_nanos())
+            .unwrap_or(i64::MAX)
+            .max(1)
+    }
+
     /// Hands the obstacle data received since the last tick to the pilot.
     fn perceive(&mut self, state: &VehicleState) {
         let now = state.t_s;
@@ -489,7 +507,8 @@ impl<'a> Fly<'a> {
             // (the arrival time by default), never farther than `now`.
             cloud.t_s = self.range_time(Some(cloud.t_s)).min(now);
             if let Some(pose) = self.poses.at(cloud.t_s) {
-                let scan = cloud.to_scan(&pose, &self.grid);
+                let scan = self.fill.scan(&cloud, &pose, &self.grid);
+                self.counters.points_filled = self.fill.filled;
                 if let Some(w) = self.log.as_ref() {
                     w.scan(&scan, state);
                 }
@@ -605,6 +624,7 @@ impl<'a> Fly<'a> {
             setpoint_rate_hz: rate,
             setpoint_rate_wall_hz: rate_wall,
             engaged_s: self.engaged_s + self.engaged_since_s.map_or(0.0, |t0| self.t() - t0),
+            link_round_trip_s: self.round_trip.round_trip_s(),
             events: self.events.clone(),
         }
     }
