@@ -94,6 +94,9 @@ pub struct RunRecord {
     /// Planner step times of the run (not in `runs.csv`; kept in a shard's `part.json`).
     #[serde(default)]
     pub steps: StepHistogram,
+    /// The same steps' CPU times on their thread (likewise).
+    #[serde(default)]
+    pub cpu_steps: StepHistogram,
 }
 
 /// Length of the flight from the optimum's start `start_m` to its end `end_m`:
@@ -187,9 +190,10 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
         }
         _ => (None, None),
     };
-    let mut steps = StepHistogram::default();
+    let (mut steps, mut cpu_steps) = (StepHistogram::default(), StepHistogram::default());
     for r in &log.rows {
         steps.add(r.planner_step_us);
+        cpu_steps.add(r.planner_cpu_us);
     }
     let (failsafe_misses, first_miss_s) = crate::faults::failsafe_misses(log);
     RunRecord {
@@ -216,5 +220,6 @@ pub fn evaluate(log: &RunLog, facts: &SceneFacts<'_>, wall_s: f64) -> RunRecord 
         wall_s,
         scenario_file: None,
         steps,
+        cpu_steps,
     }
 }

@@ -71,6 +71,13 @@ pub struct SummaryRow {
     pub planner_step_us_p99: Option<f64>,
     /// Median of all planner steps of the row's runs, µs.
     pub planner_step_us_median: Option<f64>,
+    /// Median CPU time (on the step's thread) of all planner steps of the
+    /// row's runs, µs: what a step costs whatever else the machine runs.
+    pub planner_cpu_us_median: Option<f64>,
+    /// 99th percentile of the steps' CPU time, µs.
+    pub planner_cpu_us_p99: Option<f64>,
+    /// Largest step CPU time (the top bin of the pooled histogram, within 5 %), µs.
+    pub planner_cpu_us_max: Option<f64>,
     /// Simulated time of the row's runs, s.
     pub sim_s: f64,
     /// Wall time of the row's runs (summed over threads), s.
@@ -133,9 +140,10 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
     let excess_total: Vec<f64> = ok.iter().filter_map(|r| r.path_excess_m).collect();
     let jerk: Vec<f64> = ok.iter().map(|r| r.jerk_rms_mps3).collect();
     let osc: Vec<f64> = ok.iter().map(|r| f64::from(r.oscillations)).collect();
-    let mut steps = StepHistogram::default();
+    let (mut steps, mut cpu_steps) = (StepHistogram::default(), StepHistogram::default());
     for r in runs {
         steps.merge(&r.steps);
+        cpu_steps.merge(&r.cpu_steps);
     }
     let excluded_runs = runs.len() - counted.len() - diverged_runs;
     SummaryRow {
@@ -164,6 +172,9 @@ pub fn row_of(planner: &str, family: &str, speed_mps: f64, runs: &[&RunRecord]) 
         oscillations_median: median(&osc),
         planner_step_us_p99: steps.percentile_us(99.0),
         planner_step_us_median: steps.percentile_us(50.0),
+        planner_cpu_us_median: cpu_steps.percentile_us(50.0),
+        planner_cpu_us_p99: cpu_steps.percentile_us(99.0),
+        planner_cpu_us_max: cpu_steps.percentile_us(100.0),
         sim_s: runs.iter().map(|r| r.sim_s).sum(),
         wall_s: runs.iter().map(|r| r.wall_s).sum(),
         collision_causes,

@@ -8,9 +8,11 @@ use escapefield_eval::compute_metrics;
 use escapefield_onboard::planner::PlannerKind;
 
 fn record(outcome: Outcome, excluded: bool, clearance: f64, excess: Option<f64>) -> RunRecord {
-    let mut steps = StepHistogram::default();
+    let (mut steps, mut cpu_steps) = (StepHistogram::default(), StepHistogram::default());
     for us in [50.0, 60.0, 70.0, 900.0] {
         steps.add(us);
+        // The same steps' CPU time: less than their wall time.
+        cpu_steps.add(us / 2.0);
     }
     RunRecord {
         planner: "escape".into(),
@@ -36,6 +38,7 @@ fn record(outcome: Outcome, excluded: bool, clearance: f64, excess: Option<f64>)
         wall_s: 0.1,
         scenario_file: None,
         steps,
+        cpu_steps,
     }
 }
 
@@ -82,6 +85,12 @@ fn rates_add_up_and_excluded_runs_are_counted_apart() {
     // pooled step times: 40 steps, p99 in the 900 us bin (within 5 %)
     let p99 = row.planner_step_us_p99.unwrap();
     assert!((p99 - 900.0).abs() < 45.0, "{p99}");
+    // and their CPU times, pooled apart: median in the 30 us bin, the
+    // largest in the 450 us one
+    let cpu_median = row.planner_cpu_us_median.unwrap();
+    let cpu_max = row.planner_cpu_us_max.unwrap();
+    assert!((cpu_median - 30.0).abs() < 1.5, "{cpu_median}");
+    assert!((cpu_max - 450.0).abs() < 22.5, "{cpu_max}");
 }
 
 #[test]

@@ -79,8 +79,13 @@ pub fn summary_text(log: &RunLog, m: &Metrics) -> String {
     );
     let _ = writeln!(
         s,
-        "  planner step median {:.0} µs, p99 {:.0} µs, max {:.0} µs",
-        m.planner_step_us_median, m.planner_step_us_p99, m.planner_step_us_max
+        "  planner step median {:.0} µs, p99 {:.0} µs, max {:.0} µs (wall); {:.0} / {:.0} / {:.0} µs CPU",
+        m.planner_step_us_median,
+        m.planner_step_us_p99,
+        m.planner_step_us_max,
+        m.planner_cpu_us_median,
+        m.planner_cpu_us_p99,
+        m.planner_cpu_us_max
     );
     if m.obstacles.is_empty() {
         let _ = writeln!(s, "  obstacles    none");

@@ -1383,6 +1383,9 @@ mod tests {
             planner_step_us_median: 30.0,
             planner_step_us_p99: 300.0,
             planner_step_us_max: 500.0,
+            planner_cpu_us_median: 25.0,
+            planner_cpu_us_p99: 200.0,
+            planner_cpu_us_max: 400.0,
             steps: 1200,
             obstacles,
         }

@@ -42,6 +42,9 @@ pub struct LogRow {
     pub clearance_m: f64,
     /// Wall time of the planner step, perception included, µs.
     pub planner_step_us: f64,
+    /// The same step's CPU time on its thread, µs (what the step costs,
+    /// whatever else the machine runs; NaN where the clock is unreadable).
+    pub planner_cpu_us: f64,
 }
 
 /// What the run collided with.

@@ -105,7 +105,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
     let row_of = |sim: &mut Simulation,
                   out: &escapefield_onboard::planner::PlanOutput,
                   shield: escapefield_onboard::pilot::ShieldAction,
-                  planner_step_us: f64| {
+                  (planner_step_us, planner_cpu_us): (f64, f64)| {
         LogRow {
             forces: out.forces,
             escape_case: out.escape_case,
@@ -113,6 +113,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
             status: out.status,
             shield,
             planner_step_us,
+            planner_cpu_us,
             ..sim.log_row(out.setpoint.vel_mps)
         }
     };
@@ -152,6 +153,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
             // The oracle's exact geometry is the sensor's work, not perception's: fetched before the clock starts.
             let exact = (is_oracle && !sim.sensor_out()).then(|| sim.oracle());
             let started = Instant::now();
+            let started_cpu = cpu_time::ThreadTime::try_now().ok();
             if let Some(scan) = pending_scan.take() {
                 pilot.push_scan(&scan, &state);
             } else if let Some(exact) = exact.as_deref() {
@@ -164,8 +166,16 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
                 break;
             };
             let planner_step_us = started.elapsed().as_secs_f64() * 1e6;
+            let planner_cpu_us = started_cpu
+                .and_then(|c| c.try_elapsed().ok())
+                .map_or(f64::NAN, |d| d.as_secs_f64() * 1e6);
             setpoint = out.setpoint;
-            rows.push(row_of(&mut sim, &out, shield, planner_step_us));
+            rows.push(row_of(
+                &mut sim,
+                &out,
+                shield,
+                (planner_step_us, planner_cpu_us),
+            ));
             record_row(&mut recording, &sim, &pilot);
             last_out = Some((out, shield));
         }
@@ -179,7 +189,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
         if sim.step(&command).is_some() || sim.divergence().is_some() {
             // Log the state at the collision, with the setpoint in force (not a non-finite one).
             if let Some((out, shield)) = last_out.as_ref().filter(|_| sim.divergence().is_none()) {
-                rows.push(row_of(&mut sim, out, *shield, 0.0));
+                rows.push(row_of(&mut sim, out, *shield, (0.0, 0.0)));
                 record_row(&mut recording, &sim, &pilot);
             }
             break;

@@ -193,6 +193,7 @@ impl Simulation {
             follow_m: follow_point(g.pos_m, g.heading_rad, self.scenario.follow.offset_m),
             clearance_m: self.take_min_clearance(),
             planner_step_us: 0.0,
+            planner_cpu_us: 0.0,
         }
     }
 

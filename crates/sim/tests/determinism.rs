@@ -18,7 +18,8 @@ fn same_scenario_and_seed_give_identical_logs() {
     assert_eq!(a.rows.len(), b.rows.len());
     for (ra, rb) in a.rows.iter().zip(&b.rows) {
         let mut rb = rb.clone();
-        rb.planner_step_us = ra.planner_step_us; // wall time, the one column that may differ
+        rb.planner_step_us = ra.planner_step_us; // wall and CPU time, the columns that may differ
+        rb.planner_cpu_us = ra.planner_cpu_us;
         assert_eq!(ra, &rb);
     }
     assert_eq!(a.collision, b.collision);
@@ -47,6 +48,7 @@ fn a_recorded_run_flies_the_same_as_an_unrecorded_one_and_records_every_row() {
     for (a, b) in plain.rows.iter().zip(&recorded.rows) {
         let mut b = b.clone();
         b.planner_step_us = a.planner_step_us;
+        b.planner_cpu_us = a.planner_cpu_us;
         assert_eq!(a, &b);
     }
     let rec = recorded.recording.expect("a recording");

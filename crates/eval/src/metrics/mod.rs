@@ -105,6 +105,12 @@ pub struct Metrics {
     pub planner_step_us_p99: f64,
     /// Largest planner step wall time, µs.
     pub planner_step_us_max: f64,
+    /// Median CPU time of a planner step on its thread, µs (0 when unreadable).
+    pub planner_cpu_us_median: f64,
+    /// 99th percentile of the planner step's CPU time, µs.
+    pub planner_cpu_us_p99: f64,
+    /// Largest planner step CPU time, µs.
+    pub planner_cpu_us_max: f64,
     /// Number of planner steps logged.
     pub steps: usize,
     /// One entry per obstacle of the scenario file, in order.
@@ -213,6 +219,13 @@ pub(crate) fn compute_with(log: &RunLog, an: &Analysis) -> Metrics {
         .copied()
         .filter(|x| x.is_finite())
         .fold(0.0, f64::max);
+    let cpu_us: Vec<f64> = rows
+        .iter()
+        .map(|r| r.planner_cpu_us)
+        .filter(|x| x.is_finite())
+        .collect();
+    let (planner_cpu_us_median, planner_cpu_us_p99) = median_p99(&cpu_us);
+    let planner_cpu_us_max = cpu_us.iter().copied().fold(0.0, f64::max);
 
     // path
     let path_length_m = rows
@@ -279,6 +292,9 @@ pub(crate) fn compute_with(log: &RunLog, an: &Analysis) -> Metrics {
         planner_step_us_median,
         planner_step_us_p99,
         planner_step_us_max,
+        planner_cpu_us_median,
+        planner_cpu_us_p99,
+        planner_cpu_us_max,
         steps: rows.len(),
         obstacles,
     }

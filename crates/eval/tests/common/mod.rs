@@ -65,6 +65,7 @@ pub fn log_of(
                     .clearance(p, sc.drone.radius_m)
                     .map_or(f64::INFINITY, |c| c.0),
                 planner_step_us: k as f64,
+                planner_cpu_us: k as f64,
             }
         })
         .collect();
