@@ -43,14 +43,20 @@ struct Flight {
 /// Experiment 1 through a relay with `faults` (seeded), one flight at a time,
 /// with the simulator's telemetry-thinned lidar lattice (the default).
 fn fly_through(name: &str, faults: LinkFaults, seed: u64) -> Flight {
-    fly_through_with(name, faults, seed, false)
+    fly_through_with(name, faults, seed, false, &[])
 }
 
 /// [`fly_through`]; `as_run` sends the lidar unthinned and runs the
 /// simulator in lockstep with `fly` (as `flight_end_to_end`'s
 /// `exp1_over_udp_matches_run`), so that the relay is the one difference
-/// from a flight that matches `run`.
-fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> Flight {
+/// from a flight that matches `run`; `sim_extra`: more of `sim`'s options.
+fn fly_through_with(
+    name: &str,
+    faults: LinkFaults,
+    seed: u64,
+    as_run: bool,
+    sim_extra: &[&str],
+) -> Flight {
     let _turn = support::one_at_a_time();
     let dir = scratch(name);
     let fly_port = free_udp_port();
@@ -87,6 +93,7 @@ fn fly_through_with(name: &str, faults: LinkFaults, seed: u64, as_run: bool) -> 
     if as_run {
         sim_args.extend(support::SIM_AS_RUN);
     }
+    sim_args.extend_from_slice(sim_extra);
     let mut sim = spawn(&dir, "sim", &sim_args);
     let st = wait_bounded(&mut sim, Duration::from_secs(120), "sim");
     assert!(st.success(), "sim failed: {}", read(&dir, "sim.err"));
@@ -324,9 +331,33 @@ fn a_3_s_cut_makes_px4_hold_and_fly_stop() {
 /// The control: the same flight through the relay with no fault.
 #[test]
 fn through_a_faultless_relay_the_flight_completes() {
-    let f = fly_through_with("link-clean", LinkFaults::default(), 6, true);
+    let f = fly_through_with("link-clean", LinkFaults::default(), 6, true, &[]);
     assert_eq!(f.counts.dropped, 0);
     assert_completed(&f, "no fault");
+}
+
+/// The autopilot restarts before takeoff while `fly` streams its hold
+/// setpoints (0.6 s of boot time; silent for 1 s of wall clock, then boot
+/// time from 0, new sequence numbers, the power-on mode): `fly` sees the
+/// clock go back after the silence, resets, engages the new boot from the
+/// start (mode, arm, takeoff) and flies experiment 1 through, as the
+/// faultless control does (the same lockstep, unthinned flight).
+#[test]
+fn an_autopilot_restart_before_takeoff_is_followed_by_a_whole_flight() {
+    let f = fly_through_with(
+        "link-reboot",
+        LinkFaults::default(),
+        7,
+        true,
+        &["--reboot-at-s", "0.6"],
+    );
+    assert!(f.sim_err.contains("booted again"), "{}", f.sim_err);
+    assert!(
+        f.fly_err.contains("autopilot clock went back"),
+        "fly did not see the restart: {}",
+        f.fly_err
+    );
+    assert_completed(&f, "a restart before takeoff");
 }
 
 /// A pilot takes over from the ground station 12 s into the flight (PX4's

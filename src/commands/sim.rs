@@ -100,6 +100,11 @@ pub struct SimArgs {
     /// takes over in the air.
     #[arg(long, value_name = "M")]
     pub pilot_takeoff_m: Option<f64>,
+    /// The autopilot restarts once at this boot time, s, if still disarmed
+    /// (a reboot before takeoff: silent for 1 s of wall clock, then its
+    /// clock from 0, mode and parameters as at power-on).
+    #[arg(long, value_name = "S")]
+    pub reboot_at_s: Option<f64>,
     /// Set a parameter of the simulated autopilot before boot, in its own
     /// name and units, e.g. `--param WPNAV_ACCEL=500` (ArduPilot, cm/s/s)
     /// or `--param MPC_ACC_HOR=5` (PX4, m/s^2); repeatable.
@@ -159,6 +164,7 @@ pub fn run(args: &SimArgs) -> Result<()> {
         },
         sender_clock_offset_s: args.sender_clock_offset_s,
         pilot_takeoff_m: args.pilot_takeoff_m,
+        reboot_at_s: args.reboot_at_s,
         home_above_origin_m: args.home_above_origin_m,
         params: args.params.clone(),
     };

@@ -64,6 +64,8 @@ pub(super) struct Face<'a> {
     events: Vec<(f64, String)>,
     peers: Vec<(u8, u8)>,
     last_reported_behind_s: f64,
+    /// `--reboot-at-s` has been done.
+    rebooted: bool,
 }
 
 impl<'a> Face<'a> {
@@ -86,23 +88,7 @@ impl<'a> Face<'a> {
             ),
             decoders: links.iter().map(|_| Decoder::new()).collect(),
             links,
-            ap: {
-                let mut ap = Autopilot::on(args.firmware, args.system_id, args.of_loss_s, start_m);
-                // The horizontal speed limit: PX4's in m/s, ArduCopter's in cm/s.
-                let (name, scale) = match args.firmware {
-                    Firmware::Px4 => ("MPC_XY_VEL_MAX", 1.0),
-                    Firmware::ArduPilot => ("WPNAV_SPEED", 100.0),
-                };
-                if let Some(p) = ap.params.iter_mut().find(|(n, _)| *n == name) {
-                    p.1 = (args.xy_vel_max_mps * scale) as f32;
-                }
-                for (name, value) in &args.params {
-                    if let Some(p) = ap.params.iter_mut().find(|(n, _)| n == name) {
-                        p.1 = *value;
-                    }
-                }
-                ap
-            },
+            ap: power_on(args, start_m),
             sim,
             origin: LocalOrigin::new(LatLonAlt {
                 lat_deg: lat,
@@ -127,7 +113,45 @@ impl<'a> Face<'a> {
             events: Vec::new(),
             peers: Vec::new(),
             last_reported_behind_s: 0.0,
+            rebooted: false,
         }
+    }
+
+    /// The autopilot restarts (before the scenario's start): silent for
+    /// [`crate::REBOOT_SILENT_S`] of wall clock, what arrives meanwhile
+    /// lost; then a new boot at time 0 with fresh sequence numbers, the
+    /// power-on mode and parameters, and the vehicle where it stands.
+    fn reboot(&mut self) {
+        self.event(format!(
+            "rebooting (--reboot-at-s): silent for {} s of wall clock",
+            crate::REBOOT_SILENT_S
+        ));
+        let until = Instant::now() + Duration::from_secs_f64(crate::REBOOT_SILENT_S);
+        while Instant::now() < until {
+            for (link, decoder) in self.links.iter_mut().zip(&mut self.decoders) {
+                let datagram = link.is_datagram();
+                let bytes = link.recv(POLL_SLICE);
+                if !bytes.is_empty() {
+                    // Heard by nobody: the autopilot is off.
+                    let _ = decoder.decode(bytes, datagram);
+                }
+            }
+        }
+        let datagram = self.links.iter().all(Link::is_datagram);
+        self.out = Outbox::new(
+            Encoder::new(self.args.system_id, COMP_ID_AUTOPILOT),
+            Encoder::new(self.args.gme_system_id, COMP_ID_AUTOPILOT),
+            datagram,
+        );
+        self.ap = power_on(self.args, self.start_m);
+        self.boot_step = 0;
+        self.wall0 = Instant::now();
+        self.paused = Duration::ZERO;
+        self.last_state_s = 0.0;
+        self.gave_up_at_stamp_s = None;
+        self.last_reported_behind_s = 0.0;
+        self.rebooted = true;
+        self.event("booted again: boot time 0".to_string());
     }
 
     /// What the 3-D lidar's points are thinned to, for the start-up line.
@@ -238,6 +262,13 @@ impl<'a> Face<'a> {
                 }
                 if self.wall0.elapsed().as_secs_f64() > self.args.wait_arm_s {
                     return Err(SimFaceError::NotArmed(self.args.wait_arm_s));
+                }
+                if !self.rebooted
+                    && !self.ap.armed
+                    && self.args.reboot_at_s.is_some_and(|t| self.boot_s() >= t)
+                {
+                    self.reboot();
+                    continue;
                 }
                 self.boot_step += 1;
                 continue;
@@ -630,4 +661,24 @@ impl<'a> Face<'a> {
         }
         true
     }
+}
+
+/// The autopilot as it powers on: disarmed, landed at `start_m`, its
+/// parameters the firmware's defaults with the command line's.
+fn power_on(args: &SimOptions, start_m: DVec3) -> Autopilot {
+    let mut ap = Autopilot::on(args.firmware, args.system_id, args.of_loss_s, start_m);
+    // The horizontal speed limit: PX4's in m/s, ArduCopter's in cm/s.
+    let (name, scale) = match args.firmware {
+        Firmware::Px4 => ("MPC_XY_VEL_MAX", 1.0),
+        Firmware::ArduPilot => ("WPNAV_SPEED", 100.0),
+    };
+    if let Some(p) = ap.params.iter_mut().find(|(n, _)| *n == name) {
+        p.1 = (args.xy_vel_max_mps * scale) as f32;
+    }
+    for (name, value) in &args.params {
+        if let Some(p) = ap.params.iter_mut().find(|(n, _)| n == name) {
+            p.1 = *value;
+        }
+    }
+    ap
 }

@@ -37,6 +37,10 @@ use escapefield_mavlink::link::{Link, LinkError};
 pub use escapefield_mavlink::modes::Firmware;
 pub use sensors::PointsOptions;
 
+/// How long a restarting autopilot is silent, s of wall clock (PX4 SITL
+/// comes back in a few seconds; kept under `fly`'s `failsafe.link_lost_s`).
+pub const REBOOT_SILENT_S: f64 = 1.0;
+
 /// The settings of `escapefield sim SCENARIO --mavlink URL` (the binary's
 /// command line fills them; see its `--help` for the defaults).
 #[derive(Debug, Clone, PartialEq)]
@@ -94,6 +98,12 @@ pub struct SimOptions {
     /// vehicle arms itself in POSCTL (LOITER on ArduPilot) and climbs to
     /// this height above the start, m.
     pub pilot_takeoff_m: Option<f64>,
+    /// The autopilot restarts once at this boot time, s, if it is still
+    /// disarmed then (as after a reboot from the ground station before
+    /// takeoff): silent for [`REBOOT_SILENT_S`] of wall clock, then a new
+    /// boot, its clock from 0, its sequence numbers, mode and parameters as
+    /// at power-on.
+    pub reboot_at_s: Option<f64>,
     /// Home, and the start, lie this far above the local frame's origin
     /// (the EKF origin), m: LOCAL_POSITION_NED and HOME_POSITION are given
     /// from an origin (GPS_GLOBAL_ORIGIN) that much lower, as PX4's home sits
@@ -194,6 +204,13 @@ pub fn simulate(scenario: &Scenario, args: &SimOptions) -> Result<SimOutcome, Si
             "--home-above-origin-m must be within 100 m of the origin, got {}",
             args.home_above_origin_m
         )));
+    }
+    if let Some(t) = args.reboot_at_s {
+        if !(t.is_finite() && (0.0..=3600.0).contains(&t)) {
+            return Err(SimFaceError::Setting(format!(
+                "--reboot-at-s must be within the first hour of boot time, got {t}"
+            )));
+        }
     }
     if let Some(h) = args.pilot_takeoff_m {
         if !(h.is_finite() && h > 0.0 && h <= 100.0) {

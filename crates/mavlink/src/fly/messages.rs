@@ -3,6 +3,16 @@
 
 use super::*;
 
+/// A jump back of the autopilot's clock by more than this is a reboot, s
+/// (reordered state messages come back by less).
+const REBOOT_JUMP_S: f64 = 1.0;
+/// ... and by more than this after no vehicle state for
+/// [`REBOOT_SILENCE_S`], s.
+const REBOOT_JUMP_AFTER_SILENCE_S: f64 = 0.1;
+/// A restarting autopilot is silent at least this long, s of wall clock
+/// (longer than a late or reordered state message can be).
+const REBOOT_SILENCE_S: f64 = 0.8;
+
 impl Fly<'_> {
     pub(super) fn handle(&mut self, f: Frame) {
         let m = &self.cfg.mavlink;
@@ -292,10 +302,20 @@ impl Fly<'_> {
         self.engage_step();
     }
 
-    /// Advances the autopilot clock; a jump back of more than 1 s is a reboot.
+    /// Advances the autopilot clock; a jump back of more than
+    /// [`REBOOT_JUMP_S`], or of more than [`REBOOT_JUMP_AFTER_SILENCE_S`]
+    /// after no vehicle state for [`REBOOT_SILENCE_S`] (an autopilot that
+    /// restarted soon after its boot), is a reboot.
     pub(super) fn clock(&mut self, t_s: f64) {
+        let silent = self
+            .state_wall
+            .is_some_and(|w| w.elapsed().as_secs_f64() >= REBOOT_SILENCE_S);
+        let back_by = |now: f64| now - t_s;
         match self.now_s {
-            Some(now) if t_s < now - 1.0 => {
+            Some(now)
+                if back_by(now) > REBOOT_JUMP_S
+                    || (silent && back_by(now) > REBOOT_JUMP_AFTER_SILENCE_S) =>
+            {
                 self.event(format!(
                     "autopilot clock went back from {now:.3} s to {t_s:.3} s (reboot?): state, obstacles and GME reset"
                 ));
