@@ -67,6 +67,23 @@ fn bench(c: &mut Criterion) {
             b.iter(|| p.update_scan(black_box(&s), &vehicle(0.0, drone, DVec3::ZERO)))
         });
     }
+    // Cost against points per scan: a wall 200 m wide and 40 m tall ahead,
+    // nearer and nearer, so that more and more of the scan's beams meet one
+    // face (the name gives the beams with a return, of 11,160).
+    for dist_m in [39.0, 30.0, 20.0, 10.0, 5.0, 2.5] {
+        let wall = [aligned_box(
+            DVec3::new(dist_m + 1.0, 0.0, 20.0),
+            DVec3::new(2.0, 200.0, 40.0),
+        )];
+        let drone = DVec3::new(0.0, 0.0, 10.0);
+        let s = scan::scan(&Pattern::DEFAULT, 0.0, drone, &wall);
+        let returns = s.beams.iter().filter(|b| b.range_m.is_finite()).count();
+        let mut p = Perception::new(PerceptionConfig::default());
+        c.bench_function(
+            &format!("update_scan/wall_{dist_m}m_{returns}_returns"),
+            |b| b.iter(|| p.update_scan(black_box(&s), &vehicle(0.0, drone, DVec3::ZERO))),
+        );
+    }
     let exact: Vec<ExactObstacle> = shapes
         .iter()
         .enumerate()
