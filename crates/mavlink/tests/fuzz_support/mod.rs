@@ -13,6 +13,7 @@ use escapefield_mavlink::fly::config::{ConfigError, FlyConfig};
 use escapefield_mavlink::frames::{euler_ned_frd, world_from_body, yaw_ned_to_enu};
 use escapefield_mavlink::geodetic::{LatLonAlt, LocalOrigin};
 use escapefield_mavlink::inputs::*;
+use escapefield_mavlink::sequence::SequenceWatch;
 use escapefield_onboard::gme::GmeReport;
 use escapefield_onboard::perception::LidarScan;
 use escapefield_onboard::pilot::{Pilot, PilotConfig};
@@ -236,6 +237,8 @@ pub struct Handler {
     attitude: Option<DQuat>,
     poses: PoseHistory,
     clouds: CloudAssembler,
+    fill: LossFill,
+    sequences: SequenceWatch,
     grid: Grid3d,
     pilot: Pilot,
     limits: VehicleLimits,
@@ -267,6 +270,9 @@ impl Handler {
             attitude: None,
             poses: PoseHistory::default(),
             clouds: CloudAssembler::default(),
+            // fly's default fill of sets with lost frames.
+            fill: LossFill::new(0.3),
+            sequences: SequenceWatch::default(),
             // fly's default [obstacle_3d] grid.
             grid: Grid3d::from_degrees(2.0, [-45.0, 45.0], 6.0),
             pilot: Pilot::new(cfg, planner),
@@ -288,6 +294,15 @@ impl Handler {
 
     /// Handles one decoded frame.
     pub fn handle(&mut self, f: &Frame) {
+        // Garbage has gaps everywhere in its sequence numbers: every set is
+        // lossy, and the fill works on whatever came before.
+        if self
+            .sequences
+            .observe(f.system_id, f.component_id, f.sequence)
+            > 0
+        {
+            self.clouds.on_loss();
+        }
         match &f.msg {
             MavMessage::ATTITUDE(a) => {
                 let (r, p, y) = (f64::from(a.roll), f64::from(a.pitch), f64::from(a.yaw));
@@ -367,7 +382,7 @@ impl Handler {
         if let Some(cloud) = self.clouds.take() {
             assert!(cloud.points_body_m.iter().all(|p| p.is_finite()));
             if let Some(pose) = self.poses.at(cloud.t_s) {
-                let scan = cloud.to_scan(&pose, &self.grid);
+                let scan = self.fill.scan(&cloud, &pose, &self.grid);
                 check_scan(&scan);
                 self.pilot.push_scan(&scan, &state);
             }
