@@ -271,6 +271,16 @@ fn config_keys_are_checked_with_their_place() {
             "fly.toml:2:",
             "obstacle_3d.elevation_step_deg",
         ),
+        (
+            "[obstacle_3d]\n\nfill_lost_s = 5.0\n",
+            "fly.toml:3:",
+            "obstacle_3d.fill_lost_s",
+        ),
+        (
+            "[obstacle_3d]\nfill_lost_s = -0.1\n",
+            "fly.toml:2:",
+            "obstacle_3d.fill_lost_s",
+        ),
     ] {
         let e = FlyConfig::parse_str(bad, "fly.toml")
             .expect_err(bad)
