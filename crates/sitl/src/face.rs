@@ -257,6 +257,11 @@ impl<'a> Face<'a> {
                         self.boot_s()
                     );
                     self.event(e);
+                    if let Some(t) = self.args.reboot_at_s.filter(|_| !self.rebooted) {
+                        self.event(format!(
+                            "--reboot-at-s {t}: not done, armed before it (an armed autopilot refuses to reboot)"
+                        ));
+                    }
                     // Send the scenario's t = 0 (reports, scan, state) before stepping.
                     continue;
                 }
