@@ -235,8 +235,8 @@ fn a_100_ms_delay_with_30_ms_jitter_keeps_the_setpoint_stream_and_offboard() {
 
 /// The target, not met: with 10 % loss each way the side-step round
 /// experiment 1's box is begun late in some flights and touches it
-/// (measured here: completed 5 of 8 flights, the others at -0.03 to -0.01 m;
-/// 1.06 to 1.17 m through the faultless relay). Run with `--ignored`.
+/// (measured here: completed 12 of 16 flights, the others at -0.03 to
+/// -0.01 m; 1.06 to 1.17 m through the faultless relay). Run with `--ignored`.
 #[test]
 #[ignore = "known failure: touches experiment 1's box in some flights (docs/flying.md, Link faults)"]
 fn ten_percent_loss_each_way_completes_without_a_collision() {
@@ -245,7 +245,7 @@ fn ten_percent_loss_each_way_completes_without_a_collision() {
 }
 
 /// The target, not met: with 100 ms of delay (30 ms jitter) the
-/// box is touched in most flights (completed 3 of 8 here, the others at
+/// box is touched in most flights (completed 7 of 16 here, the others at
 /// -0.03 to -0.00 m). Run with `--ignored`.
 #[test]
 #[ignore = "known failure: collides with experiment 1's box in most flights (docs/flying.md, Link faults)"]
