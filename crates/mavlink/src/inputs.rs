@@ -378,37 +378,27 @@ impl RawCloud {
         let mut best = vec![f64::INFINITY; n];
         let mut point = vec![DVec3::ZERO; n];
         let mut from_fill: Vec<Option<usize>> = vec![None; n];
-        let mut bin = |p: DVec3, fill: Option<usize>, best: &mut [f64]| {
+        // The cell of a point and its range.
+        let cell = |p: DVec3| {
             let r = p.length();
-            if !(r > 0.0 && r.is_finite()) {
-                return;
-            }
-            if let Some((ring, az)) = grid.cell(p / r) {
-                let i = ring * n_az + az;
-                if r < best[i] {
-                    best[i] = r;
-                    point[i] = p;
-                    from_fill[i] = fill;
-                }
-            }
+            (r > 0.0 && r.is_finite())
+                .then(|| grid.cell(p / r))
+                .flatten()
+                .map(|(ring, az)| (ring * n_az + az, r))
         };
         for &p in &self.points_body_m {
-            bin(p, None, &mut best);
-        }
-        if !fill_body_m.is_empty() {
-            // The set's own cells are closed to the fill: their best is
-            // taken as nearer than any point.
-            let own: Vec<bool> = best.iter().map(|b| b.is_finite()).collect();
-            let mut fill_best: Vec<f64> = own
-                .iter()
-                .map(|&o| if o { 0.0 } else { f64::INFINITY })
-                .collect();
-            for (k, &p) in fill_body_m.iter().enumerate() {
-                bin(p, Some(k), &mut fill_best);
+            if let Some((i, r)) = cell(p) {
+                if r < best[i] {
+                    (best[i], point[i]) = (r, p);
+                }
             }
-            for (b, (f, o)) in best.iter_mut().zip(fill_best.iter().zip(&own)) {
-                if !o {
-                    *b = *f;
+        }
+        // The set's own cells are closed to the fill.
+        let own: Vec<bool> = best.iter().map(|b| b.is_finite()).collect();
+        for (k, &p) in fill_body_m.iter().enumerate() {
+            if let Some((i, r)) = cell(p) {
+                if !own[i] && r < best[i] {
+                    (best[i], point[i], from_fill[i]) = (r, p, Some(k));
                 }
             }
         }

@@ -26,8 +26,6 @@ pub struct RoundTrip {
     samples_s: VecDeque<f64>,
     last_answer: Option<(f64, f64)>,
     rate: Option<f64>,
-    /// Answers taken (matching one of our requests).
-    pub answers: u64,
 }
 
 impl RoundTrip {
@@ -71,7 +69,6 @@ impl RoundTrip {
         if !(0.0..=MAX_ROUND_TRIP_S).contains(&trip_s) {
             return false;
         }
-        self.answers += 1;
         if self.samples_s.len() == SAMPLES {
             self.samples_s.pop_front();
         }
@@ -110,9 +107,6 @@ impl RoundTrip {
 
     /// Forgets everything (the autopilot restarted: a new clock).
     pub fn reset(&mut self) {
-        *self = RoundTrip {
-            answers: self.answers,
-            ..RoundTrip::default()
-        };
+        *self = RoundTrip::default();
     }
 }

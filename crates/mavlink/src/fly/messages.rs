@@ -22,7 +22,6 @@ impl Fly<'_> {
         let lost = self
             .sequences
             .observe(f.system_id, f.component_id, f.sequence);
-        self.counters.frames_lost = self.sequences.lost;
         if lost > 0 && self.ap.is_some_and(|ap| ap.system_id == f.system_id) {
             // Range points come from the autopilot's system: some may be lost.
             self.clouds.on_loss();

@@ -508,7 +508,6 @@ impl<'a> Fly<'a> {
             cloud.t_s = self.range_time(Some(cloud.t_s)).min(now);
             if let Some(pose) = self.poses.at(cloud.t_s) {
                 let scan = self.fill.scan(&cloud, &pose, &self.grid);
-                self.counters.points_filled = self.fill.filled;
                 if let Some(w) = self.log.as_ref() {
                     w.scan(&scan, state);
                 }
@@ -617,6 +616,8 @@ impl<'a> Fly<'a> {
             stop_reason: stop.to_string(),
             counters: FlyCounters {
                 gme_outliers: self.pilot.counters().gme_outliers,
+                frames_lost: self.sequences.lost,
+                points_filled: self.fill.filled,
                 ..self.counters
             },
             decode: d,
