@@ -281,6 +281,86 @@ fn a_slab_over_the_start_is_not_hit_in_the_climb() {
     );
 }
 
+/// A mover along the road of the file: its start x and speed along x, its
+/// height and radius (m, m/s).
+struct RoadMover {
+    x0_m: f64,
+    vx_mps: f64,
+    z_m: f64,
+    radius_m: f64,
+}
+
+/// Flies `rel` and checks that the climb waited below the `movers` crossing
+/// the take-off column: while each is within 2 m of the drone along the
+/// road, the drone's top is below its bottom; then it climbs on and completes.
+fn assert_climb_waits_below(rel: &str, movers: &[RoadMover]) {
+    let s = load(rel);
+    let log = escapefield_sim::run(&s, PlannerKind::Escape).expect("run");
+    let m = compute_metrics(&log);
+    assert!(m.completed, "outcome {}", m.outcome);
+    for (k, o) in movers.iter().enumerate() {
+        let mut checked = 0;
+        for row in &log.rows {
+            let mover_x_m = o.x0_m + o.vx_mps * row.t_s;
+            if (mover_x_m - row.pos_m.x).abs() < 2.0 && row.pos_m.y.abs() < 2.0 {
+                checked += 1;
+                assert!(
+                    row.pos_m.z + s.drone.radius_m < o.z_m - o.radius_m,
+                    "mover {k}: at {:.2} s the drone is at {:.2} m, the mover at {:.2} m",
+                    row.t_s,
+                    row.pos_m.z,
+                    o.z_m
+                );
+            }
+        }
+        assert!(checked > 0, "mover {k} never came over the drone");
+    }
+    assert!(
+        m.climb_end_s.is_some_and(|t| t < 10.0),
+        "{:?}",
+        m.climb_end_s
+    );
+}
+
+/// Another drone flying down the road at the GME's speed comes through the
+/// take-off column as the climb reaches its floor. The climb looked only at
+/// what stands above it and was hit at 3.7 s; it now stops below the mover's
+/// path while it passes, then climbs on and follows.
+#[test]
+fn a_mover_through_the_take_off_column_is_waited_for_in_the_climb() {
+    let mover = RoadMover {
+        x0_m: -19.08,
+        vx_mps: 4.99,
+        z_m: 9.49,
+        radius_m: 0.55,
+    };
+    assert_climb_waits_below("tests/mover-through-climb-5mps.toml", &[mover]);
+}
+
+/// Two such drones one behind the other, the nearer hiding part of the
+/// farther: as the climb changes the view, the nearer one's track is taken
+/// over by the farther one's cluster and the nearer one is a new track with
+/// no velocity yet, 6 m away. Without the climb's memory of the movers it
+/// saw it climbed into it at 3.8 s.
+#[test]
+fn two_movers_one_hiding_the_other_are_both_waited_for_in_the_climb() {
+    let movers = [
+        RoadMover {
+            x0_m: -37.89,
+            vx_mps: 9.89,
+            z_m: 9.16,
+            radius_m: 1.0,
+        },
+        RoadMover {
+            x0_m: -34.44,
+            vx_mps: 9.80,
+            z_m: 9.30,
+            radius_m: 0.73,
+        },
+    ];
+    assert_climb_waits_below("tests/mover-pair-through-climb-10mps.toml", &movers);
+}
+
 /// Issue 11's crossing drone: from the left at 4 m/s, timed to meet the
 /// follow drone. On the geometry of the instant the escape stepped right,
 /// into its path, and was hit; on its predicted path it is passed over (the

@@ -5,7 +5,10 @@
 
 use glam::{DVec2, DVec3};
 
-use super::climb::{capped_climb_mps, room_above_m, CLIMB_SIDESTEP_MPS};
+use super::climb::{
+    capped_climb_mps, movers_over_climb, room_above_m, MoverClimb, MoverMemory,
+    CLIMB_BLOCKED_GAP_M, CLIMB_SIDESTEP_MPS, MOVER_MARGIN_S,
+};
 use super::context::PlannerContext;
 use super::kind::PlannerKind;
 use super::limiter::{SetpointLimiter, VERTICAL_ACCEL_MPS2};
@@ -113,6 +116,8 @@ pub struct Supervisor {
     ctx: PlannerContext,
     climb_done: bool,
     climb_hold_m: Option<DVec3>,
+    /// The movers the climb has seen (kept a while after they stop being seen moving).
+    climb_movers: MoverMemory,
     stale_hold_m: Option<DVec3>,
     brake_hold_z_m: Option<f64>,
     limiter: SetpointLimiter,
@@ -166,6 +171,7 @@ impl Supervisor {
             ctx: *ctx,
             climb_done: false,
             climb_hold_m: None,
+            climb_movers: MoverMemory::default(),
             stale_hold_m: None,
             brake_hold_z_m: None,
             limiter: SetpointLimiter::new(ctx.limits.max_accel_mps2, ctx.limits.control_rate_hz),
@@ -190,6 +196,7 @@ impl Supervisor {
         self.limiter.reset(last_setpoint.vel_mps);
         self.last_yaw_rad = last_setpoint.yaw_rad.filter(|y| y.is_finite());
         self.climb_hold_m = vehicle.pos_m.is_finite().then_some(vehicle.pos_m);
+        self.climb_movers.clear();
         self.stale_hold_m = None;
         self.brake_hold_z_m = None;
     }
@@ -439,6 +446,26 @@ impl Supervisor {
         let to_go_m = (limits.min_altitude_m - pos.z).max(0.0) + CLIMB_DONE_WITHIN_M;
         let room_m = room_above_m(input.obstacles, pos, radius_m, to_go_m);
         let climb_mps = climb_speed_mps(limits, pos.z);
+        // Movers where they will be while the climb goes on: it stops below
+        // one that will cross the column and waits there for it to pass; one
+        // that will come through where the drone is, it steps out of the way of.
+        let horizon_s = to_go_m / climb_mps.max(0.1) + MOVER_MARGIN_S;
+        let movers = self.climb_movers.update(input.t_s, input.obstacles);
+        let room_m = match movers_over_climb(movers, input.t_s, pos, radius_m, to_go_m, horizon_s) {
+            MoverClimb::Free => room_m,
+            MoverClimb::InPath(away) => {
+                self.climb_hold_m = Some(pos);
+                let v = away * limits.sideways_speed_mps.max(0.0);
+                return hold_output(DVec3::new(v.x, v.y, 0.0), Status::Climbing);
+            }
+            MoverClimb::Below(r) if r <= CLIMB_BLOCKED_GAP_M => {
+                let hold = *self.climb_hold_m.get_or_insert(pos);
+                let mut vel = (hold - pos) * HOLD_GAIN_PER_S;
+                vel.z = 0.0;
+                return hold_output(vel, Status::Climbing);
+            }
+            MoverClimb::Below(r) => Some(room_m.map_or(r, |x| x.min(r))),
+        };
         match capped_climb_mps(climb_mps, room_m, VERTICAL_ACCEL_MPS2) {
             Some(vz) => {
                 let hold = *self.climb_hold_m.get_or_insert(pos);
