@@ -373,6 +373,38 @@ fn a_drone_crossing_from_the_left_is_not_side_stepped_into_its_path() {
     assert_ne!(m.obstacles[0].side.as_str(), "right", "into its path");
 }
 
+/// A drone crossing from the right at 5.6 m/s, met at 23 m/s in the catch-up
+/// after the climb and first seen 1.6 s before it would be hit, cut by the
+/// range: it is passed behind or over, never to the side it is heading for
+/// (left), where the side-step raced it and was hit.
+#[test]
+fn a_crosser_met_at_20_mps_is_not_raced_to_the_side_it_is_heading_for() {
+    let s = load("tests/crosser-at-20mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 1.0);
+    // At the closest approach the drone is behind it (on the side it came
+    // from, y below its centre) or above it, not ahead of it.
+    let o = &m.obstacles[0];
+    let (t, at) = (o.closest_approach_s, o.closest_approach_m);
+    let (crosser_y_m, crosser_top_m) = (-61.76 + 4.78 * t, 10.37 + 1.44);
+    assert!(
+        at.y <= crosser_y_m || at.z >= crosser_top_m,
+        "at {t:.2} s the drone is at {at:.2}, the crosser at y = {crosser_y_m:.2} m"
+    );
+}
+
+/// With every side of the crosser's swept view an option, the side-step
+/// races it and is hit.
+#[test]
+fn with_every_side_an_option_the_crosser_at_20_mps_is_hit() {
+    let s = with_escape_setting(
+        "tests/crosser-at-20mps.toml",
+        "pass_behind_crossers = false",
+    );
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(m.collided, "outcome {}", m.outcome);
+}
+
 /// The paper's geometry of the instant is one setting away, and it is what
 /// was hit.
 #[test]

@@ -235,3 +235,52 @@ fn two_obstacles_keep_their_own_tracks() {
         s.vel_mps
     );
 }
+
+/// The velocity of a crosser first seen as it comes into range (its first
+/// cluster cut by the range), a drone closing on it at 20 m/s, after `scans`
+/// scans from first sight, with the baseline rule `measurable_baseline`.
+fn crosser_entering_range(measurable_baseline: bool, scans: usize) -> DVec3 {
+    let c = |t: f64| DVec3::new(61.0 - 3.0 * t, -8.0 + 4.8 * t, 10.0);
+    let drone = |t: f64| (DVec3::new(20.0 * t, 0.0, 10.0), DVec3::new(20.0, 0.0, 0.0));
+    let cfg = PerceptionConfig {
+        measurable_baseline,
+        ..PerceptionConfig::default()
+    };
+    let mut p = Perception::new(cfg);
+    let mut first: Option<usize> = None;
+    for k in 0..40 {
+        let t = SCAN_PERIOD_S * k as f64;
+        let (pos, vel) = drone(t);
+        let shape = Geometry::Sphere {
+            center_m: c(t),
+            radius_m: 1.4,
+        };
+        let s = scan::scan(&Pattern::DEFAULT, t, pos, &[shape]);
+        p.update_scan(&s, &vehicle(t, pos, vel));
+        if first.is_none() && !p.obstacles().is_empty() {
+            first = Some(k);
+        }
+        if first.is_some_and(|f| k == f + scans) {
+            return nearest_to(p.obstacles(), c(t)).vel_mps;
+        }
+    }
+    panic!("the crosser was never seen");
+}
+
+/// A crosser coming into range is first seen cut by the range: that first
+/// cluster has no real end to measure its motion against, and taken as the
+/// baseline (the oldest in the 0.5 s window) it read as not moved, so the
+/// velocity stayed zero for half a second of the 1.5 s a drone closing at
+/// 20 m/s has. Measured against the oldest observation with real ends, the
+/// velocity is known 0.5 s after first sight.
+#[test]
+fn a_crosser_coming_into_range_gets_its_velocity_within_half_a_second() {
+    let truth = DVec3::new(-3.0, 4.8, 0.0);
+    let v = crosser_entering_range(true, 5);
+    assert!(
+        (v - truth).length() <= 0.35 * truth.length(),
+        "{v:?} vs {truth}"
+    );
+    // The baseline rule as it was: still taken for still at that time.
+    assert_eq!(crosser_entering_range(false, 5), DVec3::ZERO);
+}

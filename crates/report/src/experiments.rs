@@ -120,8 +120,8 @@ pub enum Variant {
 /// follow point in the GME's heading frame, movers described where they are
 /// now (not on their predicted path), a head-on escape started when due even
 /// for a face beyond the GME, a side-step straight along its side's direction
-/// even where that closes on the face.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 9] = [
+/// even where that closes on the face, a crosser's every side an option.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 10] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -131,6 +131,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 9] = [
     ("predict_movers", AsPublishedValue::Flag(false)),
     ("wait_for_the_road", AsPublishedValue::Flag(false)),
     ("slide_along_face", AsPublishedValue::Flag(false)),
+    ("pass_behind_crossers", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -302,6 +303,7 @@ mod tests {
         assert_eq!(t["predict_movers"], toml::Value::Boolean(false));
         assert_eq!(t["wait_for_the_road"], toml::Value::Boolean(false));
         assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));
+        assert_eq!(t["pass_behind_crossers"], toml::Value::Boolean(false));
         assert_eq!(t["k7_mps"], toml::Value::Float(3.0)); // kept
         assert!(!s.shield.enabled);
         assert!(s.name.ends_with("-as-published"));

@@ -164,8 +164,14 @@ pub struct PerceptionConfig {
     /// by less than this or 30 % of the newer, m/s (default 1.0).
     pub consistency_mps: f64,
     /// A track whose velocity is within this fraction of the sensor's speed
-    /// of the sensor's velocity is reported static (default 0.5).
+    /// of the sensor's velocity is reported static (default 0.3: a hit point
+    /// sliding along a surface moves with the sensor; a mover gaining 1.5 to
+    /// 2.5 m/s on a drone at 5 m/s is not that).
     pub with_sensor_fraction: f64,
+    /// A track's velocity is measured against the oldest observation in the
+    /// window that has a real (uncut) end on every axis (default true; false:
+    /// the oldest, an axis without a real end counted as not moved).
+    pub measurable_baseline: bool,
     /// Clusters whose bounding-box diagonal exceeds this are reported static,
     /// m (default 6.0: a car; what a lidar sees of anything larger changes
     /// with the viewpoint faster than it could move).
@@ -208,7 +214,8 @@ impl PerceptionConfig {
             max_obstacle_speed_mps: 30.0,
             velocity_window_s: 0.5,
             consistency_mps: 1.0,
-            with_sensor_fraction: 0.5,
+            with_sensor_fraction: 0.3,
+            measurable_baseline: true,
             max_moving_size_m: 6.0,
             track_keep_s: 0.5,
             ring_column_top_m: limits.max_altitude_m + RING_COLUMN_ABOVE_BAND_M,

@@ -133,9 +133,16 @@ pub(crate) struct Tracker {
 /// Along-the-line-of-sight threshold on a component of the unit line of sight.
 const ALONG_LOS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 
+/// Whether [`displacement`] from `prev` to `cur` has a real (uncut) end to
+/// measure on every axis.
+fn measurable(prev: &Obs, cur: &Obs) -> bool {
+    (0..3).all(|k| (!prev.lo_cut[k] && !cur.lo_cut[k]) || (!prev.hi_cut[k] && !cur.hi_cut[k]))
+}
+
 /// The displacement of an obstacle from `prev` to `cur`, m, seen along the
 /// unit line of sight `los` (see the module comment), and per axis whether it
 /// came from silhouettes (whose positions are only known to a beam spacing).
+/// An axis with no real end in both is taken as not moved.
 fn displacement(prev: &Obs, cur: &Obs, los: DVec3) -> (DVec3, [bool; 3]) {
     let mut d = DVec3::ZERO;
     let mut silhouette = [false; 3];
@@ -239,7 +246,20 @@ impl Tracker {
                     {
                         tr.history.pop_front();
                     }
-                    if let Some(old) = tr.history.front() {
+                    // The baseline: the oldest observation in the window with a
+                    // real end on every axis to measure against (one cut by the
+                    // range as the obstacle came into view measures nothing,
+                    // and taken as not moved it held a crosser's velocity at
+                    // zero for the whole window), else the oldest.
+                    let base = if cfg.measurable_baseline {
+                        tr.history
+                            .iter()
+                            .find(|o| measurable(o, &now))
+                            .or(tr.history.front())
+                    } else {
+                        tr.history.front()
+                    };
+                    if let Some(old) = base {
                         let dt = t_s - old.t_s;
                         if dt > 1e-6 && t_s - tr.t_s > 1e-6 {
                             let (d, silhouette) = displacement(old, &now, los);

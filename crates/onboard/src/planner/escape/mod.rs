@@ -44,7 +44,8 @@ use super::views::obstacle_views;
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
 use crate::follow::FollowFrame;
 use crate::perception::{
-    is_mover, swept_while_passing, ObstacleShape, ObstacleView, PassPrediction, TrackedObstacle,
+    is_mover, swept_while_passing, Edge, ObstacleShape, ObstacleView, PassPrediction, SideEdges,
+    TrackedObstacle,
 };
 use crate::planner::num::{below, positive};
 use crate::trail::{TrackAhead, TRACK_AHEAD_SPACING_M};
@@ -141,7 +142,16 @@ pub struct EscapeParams {
     /// along the face instead, at the same force (false: straight along the
     /// side's direction, as Eq. 3).
     pub slide_along_face: bool,
+    /// Pass behind a crosser (our addition, with `predict_movers`): for a
+    /// mover whose velocity across the travel axis is at least
+    /// [`CROSSER_ACROSS_MPS`], the side it is heading for (in front of it)
+    /// is not taken, so a side-step never races it (false: every side of its
+    /// swept view, the quickest taken).
+    pub pass_behind_crossers: bool,
 }
+
+/// A mover at least this fast across the travel axis is a crosser, m/s.
+pub const CROSSER_ACROSS_MPS: f64 = 1.0;
 
 impl Default for EscapeParams {
     /// See docs/method.md for where each value comes from.
@@ -172,6 +182,7 @@ impl Default for EscapeParams {
             wait_for_the_road: true,
             road_wait_margin_m: 6.0,
             slide_along_face: true,
+            pass_behind_crossers: true,
         }
     }
 }
@@ -304,6 +315,36 @@ impl<'a> Seen<'a> {
 /// A side-step past its goal line still moving away faster than this holds the
 /// speed along the travel axis, m/s.
 const OVERSHOOT_HOLD_MPS: f64 = 0.5;
+
+/// The far edges (known, and seen so far) of a mover's `view` without the
+/// side it is heading for across the travel axis of `frame`, when it crosses
+/// at least [`CROSSER_ACROSS_MPS`]: that side is then neither an option nor
+/// a side still unknown. Its swept view is the path on its estimated
+/// velocity, and an estimate short of the truth (a speed still converging,
+/// a silhouette's bias) puts that side's edge short of where it will be: a
+/// side-step there races it, its goal receding.
+fn in_front_removed(view: &ObstacleView, frame: &FollowFrame) -> (SideEdges, SideEdges) {
+    let (mut edges, mut seen) = (view.edges, view.seen_edges);
+    let across_mps = if view.vel_mps.is_finite() {
+        view.vel_mps.dot(frame.e_perp)
+    } else {
+        0.0
+    };
+    if across_mps.abs() >= CROSSER_ACROSS_MPS {
+        let closed = Edge {
+            offset_m: f64::INFINITY,
+            alpha_rad: 0.0,
+        };
+        if across_mps > 0.0 {
+            edges.left = closed;
+            seen.left = closed;
+        } else {
+            edges.right = closed;
+            seen.right = closed;
+        }
+    }
+    (edges, seen)
+}
 
 /// Whether two member lists share an id.
 fn overlaps(a: &[u64], b: &[u64]) -> bool {
@@ -609,6 +650,20 @@ impl Law for EscapeLaw {
                 active_idx = None;
             }
         }
+        // A side-step in front of a crosser (its velocity known only since the
+        // side was taken) is given up: the side is chosen again, behind it.
+        if let Some(i) = active_idx {
+            let s = &seen[i];
+            let in_front = self.active.as_ref().is_some_and(|a| {
+                let (edges, _) = in_front_removed(s.view, &frame);
+                edge_of(&edges, a.side).is_some_and(|e| e.offset_m == f64::INFINITY)
+                    && edge_of(&s.view.edges, a.side).is_some_and(|e| e.offset_m.is_finite())
+            });
+            if p.pass_behind_crossers && s.moving && in_front {
+                self.active = None;
+                active_idx = None;
+            }
+        }
         // 2. A head-on escape whose time has come (the nearest in time).
         let active_t = active_idx.map_or(f64::INFINITY, |i| seen[i].time_to_reach_s(r));
         let mut due: Option<(usize, Side, f64)> = None;
@@ -630,13 +685,12 @@ impl Law for EscapeLaw {
                 continue;
             }
             let t_reach = s.time_to_reach_s(r);
-            let choice = choose_side_seen(
-                &s.view.edges,
-                &s.view.seen_edges,
-                pos.z,
-                lim,
-                p.goal_margin_m,
-            );
+            let (edges, seen_edges) = if p.pass_behind_crossers && s.moving {
+                in_front_removed(s.view, &frame)
+            } else {
+                (s.view.edges, s.view.seen_edges)
+            };
+            let choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
             let Some(opt) = choice.best else {
                 no_side_stop.push(i);
                 continue;
