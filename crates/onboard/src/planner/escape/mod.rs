@@ -1014,3 +1014,54 @@ impl crate::planner::bounds::CheckedParams for EscapeParams {
         distance("road_wait_margin_m", self.road_wait_margin_m)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn view_moving(vel_mps: DVec3) -> ObstacleView {
+        let e = |o: f64| Edge {
+            offset_m: o,
+            alpha_rad: 0.0,
+        };
+        let edges = SideEdges {
+            left: e(0.5),
+            right: e(7.0),
+            over: e(2.0),
+            under: e(2.0),
+        };
+        ObstacleView {
+            members: vec![1],
+            nearest_m: DVec3::new(20.0, 0.0, 10.0),
+            d1_m: 20.0,
+            beta1_rad: 0.0,
+            a_m: 20.0,
+            edges,
+            seen_edges: edges,
+            vel_mps,
+        }
+    }
+
+    #[test]
+    fn the_side_a_crosser_heads_for_is_no_option_and_a_slow_drift_changes_nothing() {
+        let frame = FollowFrame::from_heading(0.0); // east: left is north (+y)
+                                                    // Crossing toward the left (north) at 5 m/s: left is closed, known and seen.
+        let (e, s) = in_front_removed(&view_moving(DVec3::new(-1.0, 5.0, 0.0)), &frame);
+        assert_eq!(
+            (e.left.offset_m, s.left.offset_m),
+            (f64::INFINITY, f64::INFINITY)
+        );
+        assert_eq!((e.right.offset_m, e.over.offset_m), (7.0, 2.0));
+        // So the side chosen is over (2 m at 3 m/s beats 7 m right), not left.
+        let lim = crate::types::VehicleLimits::default();
+        let c = choose_side_seen(&e, &s, 10.0, &lim, 0.1);
+        assert!(c.is_decided());
+        assert_eq!(c.best.map(|b| b.side), Some(Side::Over));
+        // Toward the right: right is closed.
+        let (e, _) = in_front_removed(&view_moving(DVec3::new(0.0, -3.0, 0.0)), &frame);
+        assert_eq!((e.left.offset_m, e.right.offset_m), (0.5, f64::INFINITY));
+        // Along the road with a drift under CROSSER_ACROSS_MPS: every side stays.
+        let v = view_moving(DVec3::new(-8.0, 0.9, 0.0));
+        assert_eq!(in_front_removed(&v, &frame).0, v.edges);
+    }
+}
