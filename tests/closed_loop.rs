@@ -32,6 +32,14 @@ fn with_escape_setting(rel: &str, setting: &str) -> Scenario {
     escapefield_scenario::parse_str(&text, &format!("{rel} with {setting}")).expect("parse")
 }
 
+/// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
+/// it collides (the addition that setting turns off is what kept it clear).
+fn assert_hit_with_setting(rel: &str, setting: &str) {
+    let s = with_escape_setting(rel, setting);
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(m.collided, "outcome {}", m.outcome);
+}
+
 /// The run completed, keeping at least `share` of d0 from everything.
 fn assert_completed_with_clearance(m: &Metrics, s: &Scenario, share: f64) {
     assert!(m.completed, "outcome {}", m.outcome);
@@ -397,24 +405,20 @@ fn a_crosser_met_at_20_mps_is_not_raced_to_the_side_it_is_heading_for() {
 /// races it and is hit.
 #[test]
 fn with_every_side_an_option_the_crosser_at_20_mps_is_hit() {
-    let s = with_escape_setting(
+    assert_hit_with_setting(
         "tests/crosser-at-20mps.toml",
         "pass_behind_crossers = false",
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert!(m.collided, "outcome {}", m.outcome);
 }
 
 /// The paper's geometry of the instant is one setting away, and it is what
 /// was hit.
 #[test]
 fn without_the_prediction_the_crossing_drone_is_hit() {
-    let s = with_escape_setting(
+    assert_hit_with_setting(
         "tests/crosser-from-left-8mps.toml",
         "predict_movers = false",
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert!(m.collided, "outcome {}", m.outcome);
 }
 
 /// Issue 11's three slow drones crossing one after another (3 m/s, 15 m
@@ -511,10 +515,8 @@ fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
 /// the drone into the block's face.
 #[test]
 fn without_sliding_along_the_face_the_drone_is_pushed_into_the_end_block() {
-    let s = with_escape_setting(
+    assert_hit_with_setting(
         "tests/t-junction-right-wrong-side-10mps.toml",
         "slide_along_face = false",
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert!(m.collided, "outcome {}", m.outcome);
 }
