@@ -316,32 +316,36 @@ impl<'a> Seen<'a> {
 /// speed along the travel axis, m/s.
 const OVERSHOOT_HOLD_MPS: f64 = 0.5;
 
+/// The side of `frame` a mover's `view` is heading for across the travel
+/// axis, when it crosses at least [`CROSSER_ACROSS_MPS`] (`None` otherwise).
+fn crossing_toward(view: &ObstacleView, frame: &FollowFrame) -> Option<Side> {
+    let across_mps = view.vel_mps.dot(frame.e_perp);
+    if !(across_mps.is_finite() && across_mps.abs() >= CROSSER_ACROSS_MPS) {
+        return None;
+    }
+    Some(if across_mps > 0.0 {
+        Side::Left
+    } else {
+        Side::Right
+    })
+}
+
 /// The far edges (known, and seen so far) of a mover's `view` without the
-/// side it is heading for across the travel axis of `frame`, when it crosses
-/// at least [`CROSSER_ACROSS_MPS`]: that side is then neither an option nor
-/// a side still unknown. Its swept view is the path on its estimated
-/// velocity, and an estimate short of the truth (a speed still converging,
-/// a silhouette's bias) puts that side's edge short of where it will be: a
-/// side-step there races it, its goal receding.
+/// side it is heading for ([`crossing_toward`]): that side is then neither an
+/// option nor a side still unknown. Its swept view is the path on its
+/// estimated velocity, and an estimate short of the truth (a speed still
+/// converging, a silhouette's bias) puts that side's edge short of where it
+/// will be: a side-step there races it, its goal receding.
 fn in_front_removed(view: &ObstacleView, frame: &FollowFrame) -> (SideEdges, SideEdges) {
     let (mut edges, mut seen) = (view.edges, view.seen_edges);
-    let across_mps = if view.vel_mps.is_finite() {
-        view.vel_mps.dot(frame.e_perp)
-    } else {
-        0.0
+    let closed = Edge {
+        offset_m: f64::INFINITY,
+        alpha_rad: 0.0,
     };
-    if across_mps.abs() >= CROSSER_ACROSS_MPS {
-        let closed = Edge {
-            offset_m: f64::INFINITY,
-            alpha_rad: 0.0,
-        };
-        if across_mps > 0.0 {
-            edges.left = closed;
-            seen.left = closed;
-        } else {
-            edges.right = closed;
-            seen.right = closed;
-        }
+    match crossing_toward(view, frame) {
+        Some(Side::Left) => (edges.left, seen.left) = (closed, closed),
+        Some(Side::Right) => (edges.right, seen.right) = (closed, closed),
+        _ => {}
     }
     (edges, seen)
 }
@@ -652,14 +656,11 @@ impl Law for EscapeLaw {
         }
         // A side-step in front of a crosser (its velocity known only since the
         // side was taken) is given up: the side is chosen again, behind it.
-        if let Some(i) = active_idx {
+        if let (true, Some(i), Some(a)) = (p.pass_behind_crossers, active_idx, &self.active) {
             let s = &seen[i];
-            let in_front = self.active.as_ref().is_some_and(|a| {
-                let (edges, _) = in_front_removed(s.view, &frame);
-                edge_of(&edges, a.side).is_some_and(|e| e.offset_m == f64::INFINITY)
-                    && edge_of(&s.view.edges, a.side).is_some_and(|e| e.offset_m.is_finite())
-            });
-            if p.pass_behind_crossers && s.moving && in_front {
+            let in_front = crossing_toward(s.view, &frame) == Some(a.side)
+                && edge_of(&s.view.edges, a.side).is_some_and(|e| e.offset_m.is_finite());
+            if s.moving && in_front {
                 self.active = None;
                 active_idx = None;
             }
@@ -1044,8 +1045,9 @@ mod tests {
 
     #[test]
     fn the_side_a_crosser_heads_for_is_no_option_and_a_slow_drift_changes_nothing() {
-        let frame = FollowFrame::from_heading(0.0); // east: left is north (+y)
-                                                    // Crossing toward the left (north) at 5 m/s: left is closed, known and seen.
+        // Heading east: left is north (+y).
+        let frame = FollowFrame::from_heading(0.0);
+        // Crossing toward the left (north) at 5 m/s: left is closed, known and seen.
         let (e, s) = in_front_removed(&view_moving(DVec3::new(-1.0, 5.0, 0.0)), &frame);
         assert_eq!(
             (e.left.offset_m, s.left.offset_m),
