@@ -501,6 +501,38 @@ fn a_side_step_the_wrong_way_before_a_turn_slides_along_the_end_block_and_the_tu
     assert_completed_with_clearance(&m, &s, 0.8);
 }
 
+/// A side-step before a right turn released when the road turned, the drone
+/// flying diagonally at the block facing the road's end: braking for the
+/// face its own path meets (on by default), it stops short and the turn is
+/// flown.
+#[test]
+fn a_side_step_released_at_a_turn_brakes_for_the_face_in_its_path_and_the_turn_is_flown() {
+    let s = load("tests/t-junction-right-released-side-step-10mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.8);
+}
+
+/// One setting away, only the travel axis is braked along and the drone is
+/// carried into the block.
+#[test]
+fn without_braking_for_the_face_in_its_path_the_drone_is_carried_into_the_end_block() {
+    assert_hit_with_setting(
+        "tests/t-junction-right-released-side-step-10mps.toml",
+        "brake_in_path = false",
+    );
+}
+
+/// A side-step begun in the overshoot of a right turn, its side toward the
+/// new road: past its goal line the speed along the road is held for at
+/// most 1.5 s, and the drone catches up with the GME (held for good it was
+/// lost at 27.4 s).
+#[test]
+fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
+    let s = load("tests/turn-overshoot-held-back-15mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.8);
+}
+
 /// A crosser met while side-stepping a head-on intruder: the side-step does
 /// not slide along the crosser's predicted (swept) path, which held the
 /// drone in its way, and the crosser is passed.

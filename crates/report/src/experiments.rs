@@ -120,8 +120,9 @@ pub enum Variant {
 /// follow point in the GME's heading frame, movers described where they are
 /// now (not on their predicted path), a head-on escape started when due even
 /// for a face beyond the GME, a side-step straight along its side's direction
-/// even where that closes on the face, a crosser's every side an option.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 10] = [
+/// even where that closes on the face, a crosser's every side an option, no
+/// braking for a face off the travel axis in the drone's own path.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 11] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -132,6 +133,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 10] = [
     ("wait_for_the_road", AsPublishedValue::Flag(false)),
     ("slide_along_face", AsPublishedValue::Flag(false)),
     ("pass_behind_crossers", AsPublishedValue::Flag(false)),
+    ("brake_in_path", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -304,6 +306,7 @@ mod tests {
         assert_eq!(t["wait_for_the_road"], toml::Value::Boolean(false));
         assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));
         assert_eq!(t["pass_behind_crossers"], toml::Value::Boolean(false));
+        assert_eq!(t["brake_in_path"], toml::Value::Boolean(false));
         assert_eq!(t["k7_mps"], toml::Value::Float(3.0)); // kept
         assert!(!s.shield.enabled);
         assert!(s.name.ends_with("-as-published"));

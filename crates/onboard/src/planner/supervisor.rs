@@ -101,6 +101,14 @@ pub trait Law: Send {
     fn follows_track(&self) -> bool {
         false
     }
+    /// The heading (rad, counter-clockwise from east) along which the setpoint
+    /// limiter should take its axes after the last [`step`](Law::step), where the
+    /// law brakes along another direction than the travel axis (the limiter then
+    /// brakes that component at its braking rate, whatever the other one does).
+    /// Default: none (the travel axis).
+    fn limiter_heading_rad(&self) -> Option<f64> {
+        None
+    }
     /// One cycle of the law.
     fn step(
         &mut self,
@@ -266,6 +274,9 @@ impl Supervisor {
                     };
                     let out = law.step(&self.ctx, &inner, &rel);
                     side_factor = law.sideways_accel_factor();
+                    if let Some(h) = law.limiter_heading_rad().filter(|h| h.is_finite()) {
+                        heading = h;
+                    }
                     out
                 } else {
                     self.stale_hold(pos, hold_gain, hold_max)

@@ -12,6 +12,7 @@
 mod cases;
 mod head_on;
 mod make_way;
+mod path_brake;
 mod side;
 mod timing;
 
@@ -32,6 +33,7 @@ use serde::Deserialize;
 
 use head_on::{head_on_step, HeadOnState};
 use make_way::make_way;
+use path_brake::path_hit_m;
 
 use super::attraction::{attraction, AttractionGains, Gates};
 use super::context::PlannerContext;
@@ -148,7 +150,25 @@ pub struct EscapeParams {
     /// is not taken, so a side-step never races it (false: every side of its
     /// swept view, the quickest taken).
     pub pass_behind_crossers: bool,
+    /// Brake for a face in the drone's own path (our addition): a still
+    /// obstacle that the line along the drone's velocity meets within
+    /// `r + d0`, out to the distance the drone needs to stop, caps the speed
+    /// along that line so that the drone can stop `d0` short of it, as the
+    /// braking cap does along the travel axis; not for the obstacle of the
+    /// escape in force nor for one the head-on case has ahead on the road
+    /// (false: only the travel axis is braked along).
+    pub brake_in_path: bool,
 }
+
+/// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
+const PATH_BRAKE_MIN_SPEED_MPS: f64 = 0.5;
+
+/// The drone's own path is looked along only when its velocity is more than
+/// 20 degrees off the travel axis (the cosine of that angle): nearer the
+/// axis the head-on case and its braking cap see what is coming, and the
+/// line, straightening as the drone rejoins the track, would meet the poles
+/// beside it.
+const PATH_BRAKE_OFF_AXIS_COS: f64 = 0.94;
 
 /// A mover at least this fast across the travel axis is a crosser, m/s.
 pub const CROSSER_ACROSS_MPS: f64 = 1.0;
@@ -183,6 +203,7 @@ impl Default for EscapeParams {
             road_wait_margin_m: 6.0,
             slide_along_face: true,
             pass_behind_crossers: true,
+            brake_in_path: true,
         }
     }
 }
@@ -204,6 +225,9 @@ struct ActiveEscape {
     /// The unit direction of its side in the world, fixed when it started (a
     /// follow frame that turns meanwhile, through a corner, does not turn it).
     dir_world: DVec3,
+    /// Since when the speed along the travel axis has been held for an
+    /// overshoot past the goal line, s (`None`: not held).
+    hold_since_t_s: Option<f64>,
 }
 
 /// A view whose side-step is due while a side that might be quicker than the
@@ -316,6 +340,10 @@ impl<'a> Seen<'a> {
 /// speed along the travel axis, m/s.
 const OVERSHOOT_HOLD_MPS: f64 = 0.5;
 
+/// The longest that hold lasts in a row, s (a 5 m/s sideways speed stops in
+/// 1 s at 5 m/s^2).
+const OVERSHOOT_HOLD_MAX_S: f64 = 1.5;
+
 /// The side of `frame` a mover's `view` is heading for across the travel
 /// axis, when it crosses at least [`CROSSER_ACROSS_MPS`] (`None` otherwise).
 fn crossing_toward(view: &ObstacleView, frame: &FollowFrame) -> Option<Side> {
@@ -363,6 +391,9 @@ pub struct EscapeLaw {
     waiting: Vec<Waiting>,
     /// How much faster than V_m the last step's side-step went (1 when not urgent).
     urgency: f64,
+    /// The world direction the last step braked along for a face in the
+    /// drone's path (`brake_in_path`), if it did.
+    path_brake_dir: Option<DVec3>,
 }
 
 impl EscapeLaw {
@@ -373,6 +404,7 @@ impl EscapeLaw {
             active: None,
             waiting: Vec::new(),
             urgency: 1.0,
+            path_brake_dir: None,
         }
     }
 
@@ -573,10 +605,15 @@ impl Law for EscapeLaw {
         self.active = None;
         self.waiting.clear();
         self.urgency = 1.0;
+        self.path_brake_dir = None;
     }
 
     fn follows_track(&self) -> bool {
         self.params.follow_track
+    }
+
+    fn limiter_heading_rad(&self) -> Option<f64> {
+        self.path_brake_dir.map(|d| d.y.atan2(d.x))
     }
 
     fn sideways_accel_factor(&self) -> f64 {
@@ -741,6 +778,7 @@ impl Law for EscapeLaw {
                 goal_point_m: None,
                 last_nearest_m: seen[i].view.nearest_m,
                 dir_world: side_dir(&frame, side),
+                hold_since_t_s: None,
             });
             active_idx = Some(i);
         }
@@ -833,8 +871,20 @@ impl Law for EscapeLaw {
             // Past the goal line and still moving away sideways: no speeding up along
             // the axis until that has stopped (the vehicle's tilt would be shared, and
             // the sideways stop, starved, would overshoot).
-            if is_horizontal(side) && step.force_mps <= 0.0 && vel.dot(dir) > OVERSHOOT_HOLD_MPS {
-                hold_along_mps = Some(vel.dot(frame.e_par));
+            // For at most `OVERSHOOT_HOLD_MAX_S` in a row: the attraction's
+            // sideways pull is gated meanwhile, and where the side's direction
+            // is not across the road (an escape started in the overshoot of a
+            // turn, its side along the new road) what is left of it can keep
+            // the drone drifting that way, the hold in force for good.
+            let overshooting =
+                is_horizontal(side) && step.force_mps <= 0.0 && vel.dot(dir) > OVERSHOOT_HOLD_MPS;
+            if overshooting {
+                let since = *act.hold_since_t_s.get_or_insert(input.t_s);
+                if input.t_s - since <= OVERSHOOT_HOLD_MAX_S {
+                    hold_along_mps = Some(vel.dot(frame.e_par));
+                }
+            } else {
+                act.hold_since_t_s = None;
             }
             if is_horizontal(side) {
                 gates.perp = true;
@@ -950,6 +1000,45 @@ impl Law for EscapeLaw {
             if along > limit {
                 vel_cmd -= frame.e_par * (along - limit);
                 braking = true;
+            }
+        }
+
+        // A still face in the drone's own path, off the travel axis's handling.
+        self.path_brake_dir = None;
+        let mut path_cut_mps = 0.0;
+        let off_axis = speed_mps > PATH_BRAKE_MIN_SPEED_MPS
+            && (vel / speed_mps).dot(frame.e_par) < PATH_BRAKE_OFF_AXIS_COS;
+        if p.brake_in_path && off_axis {
+            let u = vel / speed_mps;
+            let max_m = speed_mps * p.brake_lag_s
+                + speed_mps * speed_mps / (2.0 * decel.max(1e-3))
+                + reach
+                + d0;
+            for (i, s) in seen.iter().enumerate() {
+                if Some(i) == active_idx || s.moving {
+                    continue;
+                }
+                if path_hit_m(&s.view.members, &obstacles, pos, u, reach, max_m).is_none() {
+                    continue;
+                }
+                if s.ahead_in_corridor()
+                    && on_track(s.view, &obstacles, &rel.track_ahead, pos.z, reach)
+                {
+                    continue;
+                }
+                // Toward the face's nearest point (its normal, for a wall),
+                // as the vehicle stands and as commanded.
+                let cap = stop_speed_mps(s.clear_m - d0, decel, p.brake_lag_s);
+                let limit = cap - p.brake_excess_gain * (vel.dot(s.toward) - cap).max(0.0);
+                let along = vel_cmd.dot(s.toward);
+                if along > limit {
+                    vel_cmd -= s.toward * (along - limit);
+                    braking = true;
+                    if along - limit > path_cut_mps {
+                        path_cut_mps = along - limit;
+                        self.path_brake_dir = Some(s.toward);
+                    }
+                }
             }
         }
 
