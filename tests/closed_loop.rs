@@ -543,12 +543,25 @@ fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
     assert_completed_with_clearance(&m, &s, 0.8);
 }
 
-/// One setting away, the side's direction of the new road's frame pushes
-/// the drone into the block's face.
+/// Two settings away, the side's direction of the new road's frame pushes
+/// the drone into the block's face. Either addition alone keeps it clear:
+/// the slide (the test above), or braking for the face in its path (below).
 #[test]
-fn without_sliding_along_the_face_the_drone_is_pushed_into_the_end_block() {
+fn without_sliding_along_the_face_or_braking_for_it_the_drone_is_pushed_into_the_end_block() {
     assert_hit_with_setting(
+        "tests/t-junction-right-wrong-side-10mps.toml",
+        "slide_along_face = false\nbrake_in_path = false",
+    );
+}
+
+/// With the slide off, braking for the face the drone's own path meets
+/// stops the push into the block, and the turn is flown.
+#[test]
+fn braking_for_the_face_in_its_path_alone_keeps_the_drone_off_the_end_block() {
+    let s = with_escape_setting(
         "tests/t-junction-right-wrong-side-10mps.toml",
         "slide_along_face = false",
     );
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.8);
 }
