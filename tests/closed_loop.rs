@@ -40,6 +40,14 @@ fn assert_hit_with_setting(rel: &str, setting: &str) {
     assert!(m.collided, "outcome {}", m.outcome);
 }
 
+/// Flies `rel` with `escape` and checks that it completes, keeping at least
+/// `share` of d0 from everything.
+fn assert_escape_completes(rel: &str, share: f64) {
+    let s = load(rel);
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, share);
+}
+
 /// The run completed, keeping at least `share` of d0 from everything.
 fn assert_completed_with_clearance(m: &Metrics, s: &Scenario, share: f64) {
     assert!(m.completed, "outcome {}", m.outcome);
@@ -425,9 +433,7 @@ fn without_the_prediction_the_crossing_drone_is_hit() {
 /// apart) while the GME drives at 8 m/s.
 #[test]
 fn three_slow_drones_crossing_one_after_another_are_passed_without_collision() {
-    let s = load("tests/three-crossers-8mps.toml");
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.5);
+    assert_escape_completes("tests/three-crossers-8mps.toml", 0.5);
 }
 
 /// Issue 11's faster drone from behind along the track: braking cannot keep
@@ -496,9 +502,7 @@ fn without_waiting_for_the_road_the_side_step_before_the_turn_carries_the_drone_
 /// the turn is flown.
 #[test]
 fn a_side_step_the_wrong_way_before_a_turn_slides_along_the_end_block_and_the_turn_is_flown() {
-    let s = load("tests/t-junction-right-wrong-side-10mps.toml");
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.8);
+    assert_escape_completes("tests/t-junction-right-wrong-side-10mps.toml", 0.8);
 }
 
 /// A side-step before a right turn released when the road turned, the drone
@@ -507,9 +511,7 @@ fn a_side_step_the_wrong_way_before_a_turn_slides_along_the_end_block_and_the_tu
 /// flown.
 #[test]
 fn a_side_step_released_at_a_turn_brakes_for_the_face_in_its_path_and_the_turn_is_flown() {
-    let s = load("tests/t-junction-right-released-side-step-10mps.toml");
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.8);
+    assert_escape_completes("tests/t-junction-right-released-side-step-10mps.toml", 0.8);
 }
 
 /// One setting away, only the travel axis is braked along and the drone is
@@ -528,9 +530,7 @@ fn without_braking_for_the_face_in_its_path_the_drone_is_carried_into_the_end_bl
 /// lost at 27.4 s).
 #[test]
 fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
-    let s = load("tests/turn-overshoot-held-back-15mps.toml");
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.8);
+    assert_escape_completes("tests/turn-overshoot-held-back-15mps.toml", 0.8);
 }
 
 /// A crosser met while side-stepping a head-on intruder: the side-step does
@@ -538,9 +538,7 @@ fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
 /// drone in its way, and the crosser is passed.
 #[test]
 fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
-    let s = load("tests/fast-crosser-during-side-step-5mps.toml");
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.8);
+    assert_escape_completes("tests/fast-crosser-during-side-step-5mps.toml", 0.8);
 }
 
 /// Two settings away, the side's direction of the new road's frame pushes
