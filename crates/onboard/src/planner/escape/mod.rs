@@ -7,7 +7,8 @@
 //! to reach an obstacle in the corridor falls to the time the side-step needs;
 //! add the sideways and abeam cases for the other obstacles and the emergency
 //! repulsion inside d0; gate the attraction on the axes the escape uses; cap the
-//! closing speed along the travel axis when a side-step cannot finish in time.
+//! closing speed along the travel axis when a side-step cannot finish in time,
+//! and toward a face that the drone's own velocity, off that axis, meets.
 
 mod cases;
 mod head_on;
@@ -150,13 +151,14 @@ pub struct EscapeParams {
     /// is not taken, so a side-step never races it (false: every side of its
     /// swept view, the quickest taken).
     pub pass_behind_crossers: bool,
-    /// Brake for a face in the drone's own path (our addition): a still
-    /// obstacle that the line along the drone's velocity meets within
-    /// `r + d0`, out to the distance the drone needs to stop, caps the speed
-    /// along that line so that the drone can stop `d0` short of it, as the
-    /// braking cap does along the travel axis; not for the obstacle of the
-    /// escape in force nor for one the head-on case has ahead on the road
-    /// (false: only the travel axis is braked along).
+    /// Brake for a face in the drone's own path (our addition): while the
+    /// drone's velocity is more than 20 degrees off the travel axis, a still
+    /// obstacle that the line along it meets within `r + d0`, out to the
+    /// distance the drone needs to stop, caps the setpoint's component
+    /// toward that obstacle's nearest point so that the drone can stop `d0`
+    /// short of it, as the braking cap does along the travel axis; not for
+    /// the obstacle of the escape in force nor for one the head-on case has
+    /// ahead on the road (false: only the travel axis is braked along).
     pub brake_in_path: bool,
 }
 
@@ -169,6 +171,30 @@ const PATH_BRAKE_MIN_SPEED_MPS: f64 = 0.5;
 /// line, straightening as the drone rejoins the track, would meet the poles
 /// beside it.
 const PATH_BRAKE_OFF_AXIS_COS: f64 = 0.94;
+
+/// Caps the component of the setpoint `vel_cmd` along the unit direction
+/// `dir` at `cap_mps` (m/s). The cap is on the vehicle's speed: a vehicle
+/// above it (its velocity `vel_mps` lags its setpoint) is given a setpoint
+/// below the cap by `excess_gain` times its excess, so that it comes down
+/// to the cap, not just its setpoint. Returns how much the component was
+/// cut, m/s (0 when it was within the limit).
+fn cap_along(
+    vel_cmd: &mut DVec3,
+    dir: DVec3,
+    vel_mps: DVec3,
+    cap_mps: f64,
+    excess_gain: f64,
+) -> f64 {
+    let excess = (vel_mps.dot(dir) - cap_mps).max(0.0);
+    let limit = cap_mps - excess_gain * excess;
+    let cut = vel_cmd.dot(dir) - limit;
+    if cut > 0.0 {
+        *vel_cmd -= dir * cut;
+        cut
+    } else {
+        0.0
+    }
+}
 
 /// A mover at least this fast across the travel axis is a crosser, m/s.
 pub const CROSSER_ACROSS_MPS: f64 = 1.0;
@@ -994,22 +1020,25 @@ impl Law for EscapeLaw {
             // its setpoint) is given a setpoint below the cap by `brake_excess_gain`
             // times its excess, so that it comes down to the cap, not just its setpoint.
             let cap_speed = cap_obstacle_par_mps + cap_mps.max(0.0);
-            let excess = (vel.dot(frame.e_par) - cap_speed).max(0.0);
-            let limit = cap_speed - p.brake_excess_gain * excess;
-            let along = vel_cmd.dot(frame.e_par);
-            if along > limit {
-                vel_cmd -= frame.e_par * (along - limit);
-                braking = true;
-            }
+            let cut = cap_along(
+                &mut vel_cmd,
+                frame.e_par,
+                vel,
+                cap_speed,
+                p.brake_excess_gain,
+            );
+            braking |= cut > 0.0;
         }
 
         // A still face in the drone's own path, off the travel axis's handling.
         self.path_brake_dir = None;
         let mut path_cut_mps = 0.0;
-        let off_axis = speed_mps > PATH_BRAKE_MIN_SPEED_MPS
-            && (vel / speed_mps).dot(frame.e_par) < PATH_BRAKE_OFF_AXIS_COS;
-        if p.brake_in_path && off_axis {
-            let u = vel / speed_mps;
+        let u = if speed_mps > PATH_BRAKE_MIN_SPEED_MPS {
+            vel / speed_mps
+        } else {
+            frame.e_par
+        };
+        if p.brake_in_path && u.dot(frame.e_par) < PATH_BRAKE_OFF_AXIS_COS {
             let max_m = speed_mps * p.brake_lag_s
                 + speed_mps * speed_mps / (2.0 * decel.max(1e-3))
                 + reach
@@ -1026,18 +1055,13 @@ impl Law for EscapeLaw {
                 {
                     continue;
                 }
-                // Toward the face's nearest point (its normal, for a wall),
-                // as the vehicle stands and as commanded.
+                // Toward the face's nearest point (its normal, for a wall).
                 let cap = stop_speed_mps(s.clear_m - d0, decel, p.brake_lag_s);
-                let limit = cap - p.brake_excess_gain * (vel.dot(s.toward) - cap).max(0.0);
-                let along = vel_cmd.dot(s.toward);
-                if along > limit {
-                    vel_cmd -= s.toward * (along - limit);
-                    braking = true;
-                    if along - limit > path_cut_mps {
-                        path_cut_mps = along - limit;
-                        self.path_brake_dir = Some(s.toward);
-                    }
+                let cut = cap_along(&mut vel_cmd, s.toward, vel, cap, p.brake_excess_gain);
+                braking |= cut > 0.0;
+                if cut > path_cut_mps {
+                    path_cut_mps = cut;
+                    self.path_brake_dir = Some(s.toward);
                 }
             }
         }

@@ -3,9 +3,10 @@
 //! look along the travel axis only; a drone whose velocity points off that
 //! axis (a side-step released when the road turned, the overshoot of a turn)
 //! can fly into a face beside the road at full speed. Here the drone's own
-//! velocity is followed out to the distance it needs to stop, and a face that
-//! comes within `radius + d0` of that line caps the speed along it so that
-//! the drone can still stop `d0` short of it.
+//! velocity is followed out to the distance it needs to stop
+//! ([`path_hit_m`]); a face that comes within `radius + d0` of that line caps,
+//! in the law's step, the setpoint's component toward its nearest point so
+//! that the drone can still stop `d0` short of it.
 
 use glam::DVec3;
 
