@@ -533,6 +533,25 @@ fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
     assert_escape_completes("tests/turn-overshoot-held-back-15mps.toml", 0.8);
 }
 
+/// Three pairs passed at 5 m/s under noisy, lossy, late GME reports (the
+/// benchmark's `degraded` reports): the trail laid from the filter's fixes
+/// points down the road, and the drone passes every gap keeping d0.
+#[test]
+fn under_noisy_gme_reports_the_gaps_of_three_pairs_are_passed_keeping_d0() {
+    assert_escape_completes("tests/pairs-noisy-reports-5mps.toml", 1.0);
+}
+
+/// The same with the trail laid from the estimate extrapolated to each
+/// cycle: its direction swings with every noisy report and the drone is
+/// pushed into the first pair's left box.
+#[test]
+fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
+    assert_hit_with_setting(
+        "tests/pairs-noisy-reports-5mps.toml",
+        "trail_from_fixes = false",
+    );
+}
+
 /// A crosser met while side-stepping a head-on intruder: the side-step does
 /// not slide along the crosser's predicted (swept) path, which held the
 /// drone in its way, and the crosser is passed.

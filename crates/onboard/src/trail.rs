@@ -31,6 +31,26 @@ const KEEP_BEHIND_M: f64 = 50.0;
 /// never catches up with cannot grow the trail without end.
 const MAX_POINTS: usize = 20_000;
 
+/// Fixes farther apart in time than this are joined by a straight line, s
+/// (a report outage: the filter's velocities say little of the road between).
+pub const FIX_FILL_MAX_S: f64 = 2.0;
+
+/// Two fixes are filled in along a curve only while they lie within this
+/// many times the faster of their speeds (plus [`FIX_FILL_SLACK_MPS`]) times
+/// their time apart of each other, dimensionless.
+const FIX_FILL_SPEED_FACTOR: f64 = 1.5;
+
+/// Speed added to the fill's reach, m/s.
+const FIX_FILL_SLACK_MPS: f64 = 2.0;
+
+/// A fix or a point filled in before it is laid once this far from the last
+/// trail point, m (half the spacing: the fill's points come at about the
+/// spacing, a slow GME's fixes closer).
+pub const FIX_MIN_SPACING_M: f64 = 0.5;
+
+/// The most points laid between two fixes.
+const MAX_FILL_PIECES: f64 = 200.0;
+
 /// Points of [`TrackAhead`].
 pub const TRACK_AHEAD_POINTS: usize = 33;
 
@@ -131,6 +151,8 @@ pub struct Trail {
     points: VecDeque<(DVec2, f64)>,
     /// The drone's arc length at the last [`Trail::locate`], m.
     drone_s_m: Option<f64>,
+    /// The last fix laid by [`Trail::push_fix`]: (time s, point m, velocity m/s).
+    last_fix: Option<(f64, DVec2, DVec2)>,
 }
 
 impl Trail {
@@ -143,6 +165,7 @@ impl Trail {
     pub fn clear(&mut self) {
         self.points.clear();
         self.drone_s_m = None;
+        self.last_fix = None;
     }
 
     /// The number of trail points kept.
@@ -178,6 +201,84 @@ impl Trail {
             Some(&(last, s_last)) => {
                 let d = p.distance(last);
                 if d < TRAIL_SPACING_M {
+                    return;
+                }
+                s_last + d
+            }
+        };
+        self.points.push_back((p, s));
+        while self.points.len() > MAX_POINTS {
+            self.points.pop_front();
+        }
+    }
+
+    /// Lays the filtered follow point of a GME fix (`follow_m` at fix time
+    /// `t_s`, s; world, m, its height ignored) moving at `vel_mps` (world,
+    /// m/s): the trail from the last fix to it is filled in along the cubic
+    /// Hermite curve through both points with both velocities, one point every
+    /// [`TRAIL_SPACING_M`] or so (a fix is laid once [`FIX_MIN_SPACING_M`]
+    /// from the last point), so that the trail is the filter's road, not
+    /// the estimate extrapolated between reports (which jumps back and aside
+    /// at each noisy report and folds the trail). A fix no newer than the last
+    /// is ignored; one too far from the last for the time between them (a
+    /// filter restart) or more than [`FIX_FILL_MAX_S`] after it is joined by a
+    /// straight line. Non-finite input is ignored.
+    ///
+    /// ```
+    /// use escapefield_onboard::trail::Trail;
+    /// use glam::DVec3;
+    /// let mut t = Trail::new();
+    /// let v = DVec3::new(10.0, 0.0, 0.0);
+    /// t.push_fix(0.0, DVec3::new(0.0, 0.0, 10.0), v);
+    /// t.push_fix(0.3, DVec3::new(3.0, 0.0, 10.0), v);
+    /// t.push_fix(0.3, DVec3::new(9.0, 0.0, 10.0), v); // the same fix again: ignored
+    /// assert_eq!(t.len(), 4); // 0, 1, 2 and 3 m
+    /// ```
+    pub fn push_fix(&mut self, t_s: f64, follow_m: DVec3, vel_mps: DVec3) {
+        let (p1, v1) = (follow_m.truncate(), vel_mps.truncate());
+        if !(t_s.is_finite() && p1.is_finite() && v1.is_finite()) {
+            return;
+        }
+        let Some((t0, p0, v0)) = self.last_fix else {
+            self.last_fix = Some((t_s, p1, v1));
+            self.lay(p1);
+            return;
+        };
+        let dt = t_s - t0;
+        if dt <= 0.0 {
+            return;
+        }
+        self.last_fix = Some((t_s, p1, v1));
+        let chord_m = p0.distance(p1);
+        let reach_m =
+            (v0.length().max(v1.length()) * FIX_FILL_SPEED_FACTOR + FIX_FILL_SLACK_MPS) * dt;
+        if dt <= FIX_FILL_MAX_S && chord_m <= reach_m {
+            // Hermite basis on u in [0, 1], the tangents scaled by the interval.
+            let (m0, m1) = (v0 * dt, v1 * dt);
+            let pieces = (chord_m / TRAIL_SPACING_M)
+                .floor()
+                .clamp(1.0, MAX_FILL_PIECES);
+            for k in 1..pieces as usize {
+                let u = k as f64 / pieces;
+                let (u2, u3) = (u * u, u * u * u);
+                let q = p0 * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + m0 * (u3 - 2.0 * u2 + u)
+                    + p1 * (-2.0 * u3 + 3.0 * u2)
+                    + m1 * (u3 - u2);
+                self.lay(q);
+            }
+        }
+        self.lay(p1);
+    }
+
+    /// Lays `p` (horizontal, world, m) if it lies at least [`FIX_MIN_SPACING_M`]
+    /// from the last trail point.
+    fn lay(&mut self, p: DVec2) {
+        let s = match self.points.back() {
+            None => 0.0,
+            Some(&(last, s_last)) => {
+                let d = p.distance(last);
+                if d < FIX_MIN_SPACING_M {
                     return;
                 }
                 s_last + d
@@ -270,6 +371,35 @@ impl Trail {
     /// assert_eq!(at.end_s_m, 40.0);
     /// ```
     pub fn locate(&mut self, drone_m: DVec3, lookahead_m: f64) -> Option<TrackPlace> {
+        self.locate_toward(drone_m, lookahead_m, DVec2::ZERO)
+    }
+
+    /// [`Trail::locate`], with the trail taken on beyond its end along
+    /// `beyond_dir` (horizontal, world; the GME's heading; zero: not taken
+    /// on) for the direction: where the look ahead reaches past the trail's
+    /// end, the chord runs from the drone's place to that far along the
+    /// extension, so that a drone at the end of a trail laid from fixes
+    /// (which ends at the newest fix, behind the GME) gets the filter's
+    /// heading there rather than the chord of the last few noisy fixes.
+    ///
+    /// ```
+    /// use escapefield_onboard::trail::Trail;
+    /// use glam::{DVec2, DVec3};
+    /// let mut t = Trail::new();
+    /// for k in 0..=10 { t.push(DVec3::new(k as f64, 0.0, 10.0)); }
+    /// t.push(DVec3::new(11.0, 1.0, 10.0)); // a noisy last point, 45 degrees off
+    /// let east = DVec2::X; // the GME's heading
+    /// let at = t.locate_toward(DVec3::new(10.5, 0.0, 10.0), 5.0, east).unwrap();
+    /// assert!(at.dir.y.atan2(at.dir.x).to_degrees() < 15.0);
+    /// let old = t.locate(DVec3::new(10.5, 0.0, 10.0), 5.0).unwrap();
+    /// assert!(old.dir.y.atan2(old.dir.x).to_degrees() > 15.0);
+    /// ```
+    pub fn locate_toward(
+        &mut self,
+        drone_m: DVec3,
+        lookahead_m: f64,
+        beyond_dir: DVec2,
+    ) -> Option<TrackPlace> {
         let p = drone_m.truncate();
         let n = self.points.len();
         if n < 2 || !p.is_finite() {
@@ -306,12 +436,15 @@ impl Trail {
         // new road); it reaches behind only as far as the trail ahead is
         // shorter than the baseline.
         let ahead_s = (s + look).min(end_s);
-        let ahead = self.point_at(ahead_s);
-        let behind = self.point_at(s.min(ahead_s - DIRECTION_BASELINE_M));
-        let chord = if s > end_s {
+        let past_end_m = s + look - end_s;
+        let beyond = beyond_dir.try_normalize().filter(|_| past_end_m > 0.0);
+        let chord = if let Some(u) = beyond {
+            self.points[n - 1].0 + u * past_end_m - self.point_at(s.min(end_s))
+        } else if s > end_s {
             self.points[n - 1].0 - self.points[n - 2].0
         } else {
-            ahead - behind
+            let ahead = self.point_at(ahead_s);
+            ahead - self.point_at(s.min(ahead_s - DIRECTION_BASELINE_M))
         };
         let dir = chord.try_normalize()?;
         self.drone_s_m = Some(s);

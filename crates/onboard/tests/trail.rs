@@ -116,3 +116,109 @@ fn on_a_straight_road_the_direction_does_not_depend_on_how_far_off_the_drone_is(
         );
     }
 }
+
+/// Standard normal deviates from a fixed seed (xorshift64* and Box-Muller),
+/// so that the noisy-report test sees the same reports every run.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
+        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform(), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// The RMS error of the trail's direction at the drone, degrees, over 60 s
+/// of a GME driving east at 5 m/s along y = 0, reported every 0.3 s with
+/// 0.5 m of noise on each coordinate, 30 % of the reports lost and each
+/// arriving 0.1 s late (the benchmark's `degraded` reports), the drone 2 m
+/// behind its follow point; and the trail's length over the GME's travel.
+/// `from_fixes`: the trail laid as `trail_from_fixes` lays it, else from
+/// the estimate extrapolated to each 20 Hz cycle.
+fn direction_error_under_noisy_reports(from_fixes: bool) -> (f64, f64) {
+    use escapefield_onboard::gme::{GmeEstimator, GmeEstimatorConfig, GmeReport};
+    let speed_mps = 5.0;
+    let mut noise = Noise(0x9E37_79B9_7F4A_7C15);
+    let mut est = GmeEstimator::new(GmeEstimatorConfig::default());
+    let mut trail = Trail::new();
+    let mut pending: Vec<GmeReport> = Vec::new();
+    let (mut next_fix_s, mut sum_sq_deg, mut n) = (0.0, 0.0, 0usize);
+    for k in 0..1200 {
+        let t_s = 0.05 * k as f64;
+        while next_fix_s <= t_s + 1e-9 {
+            if noise.uniform() >= 0.3 {
+                pending.push(GmeReport {
+                    t_s: next_fix_s,
+                    pos_m: DVec3::new(
+                        speed_mps * next_fix_s + 0.5 * noise.normal(),
+                        0.5 * noise.normal(),
+                        0.0,
+                    ),
+                });
+            }
+            next_fix_s += 0.3;
+        }
+        for r in pending.iter().filter(|r| r.t_s + 0.1 <= t_s + 1e-9) {
+            est.push(*r);
+        }
+        pending.retain(|r| r.t_s + 0.1 > t_s + 1e-9);
+        let e = est.estimate(t_s);
+        if !e.valid {
+            continue;
+        }
+        let up = DVec3::new(0.0, 0.0, 10.0);
+        let heading = glam::DVec2::from_angle(e.heading_rad);
+        if from_fixes {
+            let fix_m = e.pos_m - e.vel_mps * e.age_s;
+            trail.push_fix(t_s - e.age_s, fix_m + up, e.vel_mps);
+        } else {
+            trail.push(e.pos_m + up);
+        }
+        let drone = DVec3::new(speed_mps * t_s - 2.0, 0.0, 10.0);
+        // The supervisor's look ahead at 5 m/s: 1 s plus v^2 / (2 a_max).
+        let look_m = speed_mps + speed_mps * speed_mps / 10.0;
+        let place = if from_fixes {
+            trail.locate_toward(drone, look_m, heading)
+        } else {
+            trail.locate(drone, look_m)
+        };
+        if let (Some(p), true) = (place, t_s > 5.0) {
+            sum_sq_deg += p.dir.y.atan2(p.dir.x).to_degrees().powi(2);
+            n += 1;
+        }
+    }
+    let end_s = trail
+        .locate(DVec3::new(speed_mps * 60.0, 0.0, 10.0), 3.0)
+        .map_or(f64::NAN, |p| p.end_s_m);
+    ((sum_sq_deg / n as f64).sqrt(), end_s / (speed_mps * 60.0))
+}
+
+#[test]
+fn under_noisy_reports_a_trail_laid_from_fixes_points_down_the_road() {
+    let (fixes_deg, fixes_len) = direction_error_under_noisy_reports(true);
+    let (extrapolated_deg, extrapolated_len) = direction_error_under_noisy_reports(false);
+    // The filter's fixes give the road's direction within the filter's own
+    // heading noise (6.0 deg RMS at 5 m/s here); the estimate extrapolated
+    // between reports jumps back and aside at each one and swings the
+    // direction three times as far (17.9 deg).
+    assert!(fixes_deg < 8.0, "from fixes: {fixes_deg:.2} deg RMS");
+    assert!(
+        extrapolated_deg > 2.0 * fixes_deg,
+        "extrapolated: {extrapolated_deg:.2} deg RMS, from fixes {fixes_deg:.2}"
+    );
+    // A trail laid from fixes does not fold back on itself: its length is the
+    // road's (1.000); the extrapolated one zig-zags (1.088).
+    assert!(fixes_len < 1.02, "from fixes: {fixes_len:.3} of the road");
+    assert!(
+        extrapolated_len > fixes_len + 0.04,
+        "extrapolated: {extrapolated_len:.3} of the road"
+    );
+}

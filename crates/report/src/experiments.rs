@@ -121,14 +121,16 @@ pub enum Variant {
 /// now (not on their predicted path), a head-on escape started when due even
 /// for a face beyond the GME, a side-step straight along its side's direction
 /// even where that closes on the face, a crosser's every side an option, no
-/// braking for a face off the travel axis in the drone's own path.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 11] = [
+/// braking for a face off the travel axis in the drone's own path, the trail
+/// (unused without `follow_track`) laid from the extrapolated estimate.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 12] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
     ("urgent_speed_factor", AsPublishedValue::Number(1.0)),
     ("goal_margin_m", AsPublishedValue::Number(0.0)),
     ("follow_track", AsPublishedValue::Flag(false)),
+    ("trail_from_fixes", AsPublishedValue::Flag(false)),
     ("predict_movers", AsPublishedValue::Flag(false)),
     ("wait_for_the_road", AsPublishedValue::Flag(false)),
     ("slide_along_face", AsPublishedValue::Flag(false)),

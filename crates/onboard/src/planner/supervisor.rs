@@ -15,6 +15,7 @@ use super::limiter::{SetpointLimiter, VERTICAL_ACCEL_MPS2};
 use super::relative::RelativeState;
 use super::yaw::face_gme_yaw;
 use super::{Directive, EscapeCase, Forces, PlanInput, PlanOutput, Planner, Side, Status};
+use crate::follow::follow_point;
 use crate::gme::GmeEstimate;
 use crate::trail::Trail;
 use crate::types::{Setpoint, VehicleLimits, VehicleState, YawMode};
@@ -62,6 +63,10 @@ const TURN_SMOOTHING_S: f64 = 0.5;
 /// Below this speed the GME's heading gives no turn rate, m/s.
 const TURN_MIN_SPEED_MPS: f64 = 2.0;
 
+/// The oldest a fix is taken back to when the trail is laid from fixes, s
+/// (the GME estimate's own stale limit; older, the pilot holds).
+const STALE_FIX_AGE_S: f64 = 3.0;
+
 /// Gain of the altitude band: the vertical speed toward a bound is at most this
 /// times the distance to it, 1/s.
 pub const ALTITUDE_BOUND_GAIN_PER_S: f64 = 1.0;
@@ -99,6 +104,13 @@ pub trait Law: Send {
     /// (the trail of follow points, [`RelativeState::on_track`]) instead of
     /// the straight line to the follow point. Default: no (the paper's).
     fn follows_track(&self) -> bool {
+        false
+    }
+    /// Whether the trail is laid from the GME filter's fixes (the state at
+    /// each report, filled in between along its velocities,
+    /// [`Trail::push_fix`]) rather than from the estimate extrapolated to
+    /// each cycle. Default: no.
+    fn trail_from_fixes(&self) -> bool {
         false
     }
     /// The heading (rad, counter-clockwise from east) along which the setpoint
@@ -262,7 +274,8 @@ impl Supervisor {
             }
             Some(Override::Hold) => self.stale_hold(pos, hold_gain, hold_max),
             None => {
-                let rel = self.relative_state(law.follows_track(), input.gme, &v);
+                let rel =
+                    self.relative_state(law.follows_track(), law.trail_from_fixes(), input.gme, &v);
                 heading = rel.frame.e_par.y.atan2(rel.frame.e_par.x);
                 if rel.is_finite() {
                     self.stale_hold_m = None;
@@ -292,11 +305,18 @@ impl Supervisor {
     fn relative_state(
         &mut self,
         on_track: bool,
+        from_fixes: bool,
         gme: &GmeEstimate,
         v: &VehicleState,
     ) -> RelativeState {
         let straight = RelativeState::new(gme, v, &self.ctx.follow);
-        if straight.follow_point_m.is_finite() {
+        if from_fixes && gme.valid {
+            // The filter's state at its newest fix, not extrapolated.
+            let age_s = gme.age_s.clamp(0.0, STALE_FIX_AGE_S);
+            let fix_m = gme.pos_m - gme.vel_mps * age_s;
+            let follow_m = follow_point(fix_m, gme.heading_rad, self.ctx.follow.offset_m);
+            self.trail.push_fix(gme.t_s - age_s, follow_m, gme.vel_mps);
+        } else if straight.follow_point_m.is_finite() {
             self.trail.push(straight.follow_point_m);
         }
         if !on_track {
@@ -306,7 +326,17 @@ impl Supervisor {
         // Far enough ahead that the turn can be flown: the reaction time's
         // distance plus the distance to turn the velocity at the acceleration limit.
         let turn_m = speed_mps * speed_mps / (2.0 * self.ctx.limits.max_accel_mps2.max(0.1));
-        match self.trail.locate(v.pos_m, LOOKAHEAD_S * speed_mps + turn_m) {
+        // A trail laid from fixes ends at the newest one, behind the GME: on
+        // beyond it along the filter's heading.
+        let beyond_dir = if from_fixes {
+            DVec2::from_angle(gme.heading_rad)
+        } else {
+            DVec2::ZERO
+        };
+        match self
+            .trail
+            .locate_toward(v.pos_m, LOOKAHEAD_S * speed_mps + turn_m, beyond_dir)
+        {
             Some(place) if place.off_track_m <= TRACK_JOIN_M => {
                 let mut rel = RelativeState::on_track(gme, v, &self.ctx.follow, &place);
                 let heading = DVec2::from_angle(gme.heading_rad);

@@ -122,6 +122,13 @@ pub struct EscapeParams {
     /// escape's frame are measured along the trail of follow points where the
     /// drone is (false: the paper's straight line and the GME's heading).
     pub follow_track: bool,
+    /// Lay the follow track from the GME filter's fixes (our addition): its
+    /// state at each report, filled in between along the filtered
+    /// velocities, rather than the estimate extrapolated to each cycle,
+    /// which under noisy or lost reports jumps back and aside at each report
+    /// and folds the trail (false: the extrapolated estimate; only matters
+    /// with `follow_track`).
+    pub trail_from_fixes: bool,
     /// Moving obstacles by their predicted path (our addition): the head-on,
     /// sideways and abeam cases and the side choice see each mover swept
     /// across the travel axis over the time the drone is level with it
@@ -224,6 +231,7 @@ impl Default for EscapeParams {
             urgent_speed_factor: 2.0,
             decide_at_first_sight: false,
             follow_track: true,
+            trail_from_fixes: true,
             predict_movers: true,
             wait_for_the_road: true,
             road_wait_margin_m: 6.0,
@@ -636,6 +644,10 @@ impl Law for EscapeLaw {
 
     fn follows_track(&self) -> bool {
         self.params.follow_track
+    }
+
+    fn trail_from_fixes(&self) -> bool {
+        self.params.trail_from_fixes
     }
 
     fn limiter_heading_rad(&self) -> Option<f64> {
