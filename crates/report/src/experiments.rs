@@ -122,8 +122,9 @@ pub enum Variant {
 /// for a face beyond the GME, a side-step straight along its side's direction
 /// even where that closes on the face, a crosser's every side an option, no
 /// braking for a face off the travel axis in the drone's own path, the trail
-/// (unused without `follow_track`) laid from the extrapolated estimate.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 12] = [
+/// (unused without `follow_track`) laid from the extrapolated estimate, a
+/// face beside the drone counted by the side-step's braking as one ahead.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 13] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -131,6 +132,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 12] = [
     ("goal_margin_m", AsPublishedValue::Number(0.0)),
     ("follow_track", AsPublishedValue::Flag(false)),
     ("trail_from_fixes", AsPublishedValue::Flag(false)),
+    ("beside_is_not_ahead", AsPublishedValue::Flag(false)),
     ("predict_movers", AsPublishedValue::Flag(false)),
     ("wait_for_the_road", AsPublishedValue::Flag(false)),
     ("slide_along_face", AsPublishedValue::Flag(false)),
@@ -304,6 +306,8 @@ mod tests {
         assert_eq!(t["braking"], toml::Value::Boolean(false));
         assert_eq!(t["activation"], toml::Value::String("paper".into()));
         assert_eq!(t["follow_track"], toml::Value::Boolean(false));
+        assert_eq!(t["trail_from_fixes"], toml::Value::Boolean(false));
+        assert_eq!(t["beside_is_not_ahead"], toml::Value::Boolean(false));
         assert_eq!(t["predict_movers"], toml::Value::Boolean(false));
         assert_eq!(t["wait_for_the_road"], toml::Value::Boolean(false));
         assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));

@@ -129,6 +129,17 @@ pub struct EscapeParams {
     /// and folds the trail (false: the extrapolated estimate; only matters
     /// with `follow_track`).
     pub trail_from_fixes: bool,
+    /// A face beside the drone is not ahead of it (our addition): the
+    /// braking cap of the head-on escape in force does not count its
+    /// obstacle as a face ahead while that obstacle's nearest point lies
+    /// abeam of the drone (within r + d0 along the axis), farther across
+    /// than along, none of it farther than r + d0 ahead in the corridor, and
+    /// the drone closes on it at most [`BESIDE_CLOSING_MPS`]. Such a face,
+    /// within the corridor's half-width, is
+    /// otherwise "0 m ahead": the cap held the drone still beside it, in a
+    /// gap entered too near one side, until the GME was lost (false: the
+    /// cap counts it).
+    pub beside_is_not_ahead: bool,
     /// Moving obstacles by their predicted path (our addition): the head-on,
     /// sideways and abeam cases and the side choice see each mover swept
     /// across the travel axis over the time the drone is level with it
@@ -232,6 +243,7 @@ impl Default for EscapeParams {
             decide_at_first_sight: false,
             follow_track: true,
             trail_from_fixes: true,
+            beside_is_not_ahead: true,
             predict_movers: true,
             wait_for_the_road: true,
             road_wait_margin_m: 6.0,
@@ -333,6 +345,22 @@ impl<'a> Seen<'a> {
     /// level with a part of it inside the corridor).
     fn in_corridor(&self) -> bool {
         self.view.a_m.is_finite() && self.view.a_m >= 0.0
+    }
+
+    /// Whether a still obstacle lies beside the drone rather than ahead of
+    /// it: its nearest point within `reach_m` of the drone along the travel
+    /// axis and farther across (sideways and vertically) than along, what of
+    /// it lies in the corridor no farther ahead than `reach_m` (that face
+    /// itself, not another one down the corridor), and the drone closing on
+    /// that point at most [`BESIDE_CLOSING_MPS`] (a drone flying at it has it
+    /// ahead).
+    fn beside(&self, reach_m: f64) -> bool {
+        let along = self.rel_m.x.abs();
+        !self.moving
+            && along <= reach_m
+            && along < self.rel_m.y.hypot(self.rel_m.z)
+            && self.view.a_m <= reach_m
+            && self.closing_mps <= BESIDE_CLOSING_MPS
     }
 
     /// Whether a part of the obstacle lies in the corridor ahead of the drone.
@@ -585,6 +613,9 @@ fn switch_if_clearly_quicker(
         act.goal_point_m = None;
     }
 }
+
+/// The most a drone may close on a face for the face to count as beside it, m/s.
+pub const BESIDE_CLOSING_MPS: f64 = 1.0;
 
 /// A side seen later takes over an escape in force when its side-step time is
 /// below this share of the one in force's, dimensionless.
@@ -886,7 +917,9 @@ impl Law for EscapeLaw {
                     remaining_m: remaining,
                     side_speed_mps: vel.dot(dir),
                     face_m: s
-                        .filter(|s| s.ahead_in_corridor())
+                        .filter(|s| {
+                            s.ahead_in_corridor() && !(p.beside_is_not_ahead && s.beside(reach))
+                        })
                         .map_or(f64::INFINITY, |s| s.view.a_m),
                     closing_mps: s.map_or(0.0, |s| s.closing_par_mps),
                 },
