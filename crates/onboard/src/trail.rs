@@ -196,20 +196,7 @@ impl Trail {
         if !p.is_finite() {
             return;
         }
-        let s = match self.points.back() {
-            None => 0.0,
-            Some(&(last, s_last)) => {
-                let d = p.distance(last);
-                if d < TRAIL_SPACING_M {
-                    return;
-                }
-                s_last + d
-            }
-        };
-        self.points.push_back((p, s));
-        while self.points.len() > MAX_POINTS {
-            self.points.pop_front();
-        }
+        self.lay(p, TRAIL_SPACING_M);
     }
 
     /// Lays the filtered follow point of a GME fix (`follow_m` at fix time
@@ -241,7 +228,7 @@ impl Trail {
         }
         let Some((t0, p0, v0)) = self.last_fix else {
             self.last_fix = Some((t_s, p1, v1));
-            self.lay(p1);
+            self.lay(p1, FIX_MIN_SPACING_M);
             return;
         };
         let dt = t_s - t0;
@@ -265,20 +252,20 @@ impl Trail {
                     + m0 * (u3 - 2.0 * u2 + u)
                     + p1 * (-2.0 * u3 + 3.0 * u2)
                     + m1 * (u3 - u2);
-                self.lay(q);
+                self.lay(q, FIX_MIN_SPACING_M);
             }
         }
-        self.lay(p1);
+        self.lay(p1, FIX_MIN_SPACING_M);
     }
 
-    /// Lays `p` (horizontal, world, m) if it lies at least [`FIX_MIN_SPACING_M`]
-    /// from the last trail point.
-    fn lay(&mut self, p: DVec2) {
+    /// Lays `p` (horizontal, world, m) if it lies at least `min_m` from the
+    /// last trail point.
+    fn lay(&mut self, p: DVec2, min_m: f64) {
         let s = match self.points.back() {
             None => 0.0,
             Some(&(last, s_last)) => {
                 let d = p.distance(last);
-                if d < FIX_MIN_SPACING_M {
+                if d < min_m {
                     return;
                 }
                 s_last + d

@@ -5,6 +5,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use escapefield_onboard::gme::{GmeEstimate, GmeEstimator, GmeEstimatorConfig, GmeReport};
 use glam::DVec3;
 
+mod noise_support;
+use noise_support::Noise;
+
 const PERIOD_S: f64 = 0.3;
 
 fn report(t_s: f64, x: f64, y: f64) -> GmeReport {
@@ -17,21 +20,6 @@ fn report(t_s: f64, x: f64, y: f64) -> GmeReport {
 fn angle_err(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(2.0 * PI);
     d.min(2.0 * PI - d)
-}
-
-/// Deterministic normal noise (xorshift64* and Box-Muller).
-struct Noise(u64);
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u1, u2) = (self.uniform(), self.uniform());
-        (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
-    }
 }
 
 fn fresh() -> GmeEstimator {

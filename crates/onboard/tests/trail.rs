@@ -8,6 +8,9 @@ use escapefield_onboard::trail::Trail;
 use escapefield_onboard::types::{FollowConfig, VehicleState};
 use glam::DVec3;
 
+mod noise_support;
+use noise_support::Noise;
+
 /// A GME that drove 30 m east along y = 0 and then `south_m` south along x = 30,
 /// its follow points laid every 0.5 m, with a rounded corner of `radius_m`
 /// (0: square) as a GME estimate smooths it.
@@ -114,25 +117,6 @@ fn on_a_straight_road_the_direction_does_not_depend_on_how_far_off_the_drone_is(
             "{off_m}: {:?}",
             place.dir
         );
-    }
-}
-
-/// Standard normal deviates from a fixed seed (xorshift64* and Box-Muller),
-/// so that the noisy-report test sees the same reports every run.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }
 }
 
