@@ -534,16 +534,22 @@ fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
 }
 
 /// Three pairs passed at 5 m/s under noisy, lossy, late GME reports (the
-/// benchmark's `degraded` reports): the trail laid from the filter's fixes
-/// points down the road, and the drone passes every gap keeping d0.
+/// benchmark's `degraded` reports): with the trail laid from the filter's
+/// fixes (`trail_from_fixes`, off by default for now) it points down the
+/// road, and the drone passes every gap keeping d0.
 #[test]
 fn under_noisy_gme_reports_the_gaps_of_three_pairs_are_passed_keeping_d0() {
-    assert_escape_completes("tests/pairs-noisy-reports-5mps.toml", 1.0);
+    let s = with_escape_setting(
+        "tests/pairs-noisy-reports-5mps.toml",
+        "trail_from_fixes = true",
+    );
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 1.0);
 }
 
 /// The same with the trail laid from the estimate extrapolated to each
-/// cycle: its direction swings with every noisy report and the drone is
-/// pushed into the first pair's left box.
+/// cycle (the default): its direction swings with every noisy report and
+/// the drone is pushed into the first pair's left box.
 #[test]
 fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
     assert_hit_with_setting(
@@ -553,15 +559,22 @@ fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
 }
 
 /// A gap between two boxes entered 0.8 m from one of them, the side-step for
-/// that box in force toward it, under the degraded faults: the face beside
-/// the drone is not a face ahead, and the drone flies on through the gap.
+/// that box in force toward it, under the degraded faults: with
+/// `beside_is_not_ahead` (off by default for now) the face beside the drone
+/// is not a face ahead, and the drone flies on through the gap.
 #[test]
 fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
-    assert_escape_completes("tests/pair-gap-held-still-5mps.toml", 0.5);
+    let s = with_escape_setting(
+        "tests/pair-gap-held-still-5mps.toml",
+        "beside_is_not_ahead = true",
+    );
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, 0.5);
 }
 
-/// The same with the face beside the drone counted as 0 m ahead: the braking
-/// cap holds the drone still beside it until the GME is lost.
+/// The same with the face beside the drone counted as 0 m ahead (the
+/// default): the braking cap holds the drone still beside it until the GME
+/// is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {
     let s = with_escape_setting(
