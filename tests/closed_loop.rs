@@ -560,26 +560,27 @@ fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
 
 /// A gap between two boxes entered 0.8 m from one of them, the side-step for
 /// that box in force toward it, under the degraded faults: with
-/// `beside_is_not_ahead` (off by default for now) the face beside the drone
-/// is not a face ahead, and the drone flies on through the gap.
+/// `beside_is_not_ahead` (off by default for now; with `trail_from_fixes`,
+/// without which a later pair is hit) the face beside the drone is not a
+/// face ahead, and the drone flies on through the gap.
 #[test]
 fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
     let s = with_escape_setting(
         "tests/pair-gap-held-still-5mps.toml",
-        "beside_is_not_ahead = true",
+        "trail_from_fixes = true\nbeside_is_not_ahead = true",
     );
     let m = fly(&s, PlannerKind::Escape);
     assert_completed_with_clearance(&m, &s, 0.5);
 }
 
 /// The same with the face beside the drone counted as 0 m ahead (the
-/// default): the braking cap holds the drone still beside it until the GME
-/// is lost.
+/// default; the trail still from fixes): the braking cap holds the drone
+/// still beside it until the GME is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {
     let s = with_escape_setting(
         "tests/pair-gap-held-still-5mps.toml",
-        "beside_is_not_ahead = false",
+        "trail_from_fixes = true\nbeside_is_not_ahead = false",
     );
     let m = fly(&s, PlannerKind::Escape);
     assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
