@@ -40,6 +40,14 @@ fn assert_hit_with_setting(rel: &str, setting: &str) {
     assert!(m.collided, "outcome {}", m.outcome);
 }
 
+/// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
+/// it completes, keeping at least `share` of d0 from everything.
+fn assert_completes_with_setting(rel: &str, setting: &str, share: f64) {
+    let s = with_escape_setting(rel, setting);
+    let m = fly(&s, PlannerKind::Escape);
+    assert_completed_with_clearance(&m, &s, share);
+}
+
 /// Flies `rel` with `escape` and checks that it completes, keeping at least
 /// `share` of d0 from everything.
 fn assert_escape_completes(rel: &str, share: f64) {
@@ -539,12 +547,11 @@ fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
 /// road, and the drone passes every gap keeping d0.
 #[test]
 fn under_noisy_gme_reports_the_gaps_of_three_pairs_are_passed_keeping_d0() {
-    let s = with_escape_setting(
+    assert_completes_with_setting(
         "tests/pairs-noisy-reports-5mps.toml",
         "trail_from_fixes = true",
+        1.0,
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 1.0);
 }
 
 /// The same with the trail laid from the estimate extrapolated to each
@@ -565,12 +572,11 @@ fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
 /// face ahead, and the drone flies on through the gap.
 #[test]
 fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
-    let s = with_escape_setting(
+    assert_completes_with_setting(
         "tests/pair-gap-held-still-5mps.toml",
         "trail_from_fixes = true\nbeside_is_not_ahead = true",
+        0.5,
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.5);
 }
 
 /// The same with the face beside the drone counted as 0 m ahead (the
@@ -609,10 +615,9 @@ fn without_sliding_along_the_face_or_braking_for_it_the_drone_is_pushed_into_the
 /// stops the push into the block, and the turn is flown.
 #[test]
 fn braking_for_the_face_in_its_path_alone_keeps_the_drone_off_the_end_block() {
-    let s = with_escape_setting(
+    assert_completes_with_setting(
         "tests/t-junction-right-wrong-side-10mps.toml",
         "slide_along_face = false",
+        0.8,
     );
-    let m = fly(&s, PlannerKind::Escape);
-    assert_completed_with_clearance(&m, &s, 0.8);
 }

@@ -63,10 +63,6 @@ const TURN_SMOOTHING_S: f64 = 0.5;
 /// Below this speed the GME's heading gives no turn rate, m/s.
 const TURN_MIN_SPEED_MPS: f64 = 2.0;
 
-/// The oldest a fix is taken back to when the trail is laid from fixes, s
-/// (the GME estimate's own stale limit; older, the pilot holds).
-const STALE_FIX_AGE_S: f64 = 3.0;
-
 /// Gain of the altitude band: the vertical speed toward a bound is at most this
 /// times the distance to it, 1/s.
 pub const ALTITUDE_BOUND_GAIN_PER_S: f64 = 1.0;
@@ -310,9 +306,10 @@ impl Supervisor {
         v: &VehicleState,
     ) -> RelativeState {
         let straight = RelativeState::new(gme, v, &self.ctx.follow);
-        if from_fixes && gme.valid {
-            // The filter's state at its newest fix, not extrapolated.
-            let age_s = gme.age_s.clamp(0.0, STALE_FIX_AGE_S);
+        if from_fixes && gme.valid && !gme.stale {
+            // The filter's state at its newest fix, not extrapolated (fresh:
+            // the estimate's extrapolation is not clamped).
+            let age_s = gme.age_s.max(0.0);
             let fix_m = gme.pos_m - gme.vel_mps * age_s;
             let follow_m = follow_point(fix_m, gme.heading_rad, self.ctx.follow.offset_m);
             self.trail.push_fix(gme.t_s - age_s, follow_m, gme.vel_mps);
