@@ -533,9 +533,10 @@ fn without_braking_for_the_face_in_its_path_the_drone_is_carried_into_the_end_bl
 }
 
 /// A side-step begun in the overshoot of a right turn, its side toward the
-/// new road: past its goal line the speed along the road is held for at
-/// most 1.5 s, and the drone catches up with the GME (held for good it was
-/// lost at 27.4 s).
+/// new road: past its goal line, drifting back toward the road, the speed
+/// along the road is not held, and the drone catches up with the GME (held
+/// for good it was lost at 27.4 s; held for 1.5 s, with the trail laid from
+/// the fixes, at 27.5 s).
 #[test]
 fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
     assert_escape_completes("tests/turn-overshoot-held-back-15mps.toml", 0.8);
@@ -543,19 +544,15 @@ fn a_side_step_begun_in_the_overshoot_of_a_turn_does_not_hold_the_drone_back() {
 
 /// Three pairs passed at 5 m/s under noisy, lossy, late GME reports (the
 /// benchmark's `degraded` reports): with the trail laid from the filter's
-/// fixes (`trail_from_fixes`, off by default for now) it points down the
+/// fixes (`trail_from_fixes`, on by default) it points down the
 /// road, and the drone passes every gap keeping d0.
 #[test]
 fn under_noisy_gme_reports_the_gaps_of_three_pairs_are_passed_keeping_d0() {
-    assert_completes_with_setting(
-        "tests/pairs-noisy-reports-5mps.toml",
-        "trail_from_fixes = true",
-        1.0,
-    );
+    assert_escape_completes("tests/pairs-noisy-reports-5mps.toml", 1.0);
 }
 
 /// The same with the trail laid from the estimate extrapolated to each
-/// cycle (the default): its direction swings with every noisy report and
+/// cycle (`trail_from_fixes = false`): its direction swings with every noisy report and
 /// the drone is pushed into the first pair's left box.
 #[test]
 fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
@@ -567,20 +564,16 @@ fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
 
 /// A gap between two boxes entered 0.8 m from one of them, the side-step for
 /// that box in force toward it, under the degraded faults: with
-/// `beside_is_not_ahead` (off by default for now; with `trail_from_fixes`,
+/// `beside_is_not_ahead` (on by default; with `trail_from_fixes`,
 /// without which a later pair is hit) the face beside the drone is not a
 /// face ahead, and the drone flies on through the gap.
 #[test]
 fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
-    assert_completes_with_setting(
-        "tests/pair-gap-held-still-5mps.toml",
-        "trail_from_fixes = true\nbeside_is_not_ahead = true",
-        0.5,
-    );
+    assert_escape_completes("tests/pair-gap-held-still-5mps.toml", 0.5);
 }
 
-/// The same with the face beside the drone counted as 0 m ahead (the
-/// default; the trail still from fixes): the braking cap holds the drone
+/// The same with the face beside the drone counted as 0 m ahead
+/// (`beside_is_not_ahead = false`; the trail still from fixes): the braking cap holds the drone
 /// still beside it until the GME is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {

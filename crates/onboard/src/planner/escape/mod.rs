@@ -122,15 +122,15 @@ pub struct EscapeParams {
     /// escape's frame are measured along the trail of follow points where the
     /// drone is (false: the paper's straight line and the GME's heading).
     pub follow_track: bool,
-    /// Lay the follow track from the GME filter's fixes (our addition, off
-    /// by default for now, docs/method.md): its state at each report,
+    /// Lay the follow track from the GME filter's fixes (our addition, on
+    /// by default, docs/method.md): its state at each report,
     /// filled in between along the filtered velocities, rather than the
     /// estimate extrapolated to each cycle, which under noisy or lost
     /// reports jumps back and aside at each report and folds the trail
     /// (false: the extrapolated estimate; only matters with `follow_track`).
     pub trail_from_fixes: bool,
-    /// A face beside the drone is not ahead of it (our addition, off by
-    /// default for now, docs/method.md): the
+    /// A face beside the drone is not ahead of it (our addition, on by
+    /// default, docs/method.md): the
     /// braking cap of the head-on escape in force does not count its
     /// obstacle as a face ahead while that obstacle's nearest point lies
     /// abeam of the drone (within r + d0 along the axis), farther across
@@ -243,8 +243,8 @@ impl Default for EscapeParams {
             urgent_speed_factor: 2.0,
             decide_at_first_sight: false,
             follow_track: true,
-            trail_from_fixes: false,
-            beside_is_not_ahead: false,
+            trail_from_fixes: true,
+            beside_is_not_ahead: true,
             predict_movers: true,
             wait_for_the_road: true,
             road_wait_margin_m: 6.0,
@@ -948,8 +948,14 @@ impl Law for EscapeLaw {
             // is not across the road (an escape started in the overshoot of a
             // turn, its side along the new road) what is left of it can keep
             // the drone drifting that way, the hold in force for good.
-            let overshooting =
-                is_horizontal(side) && step.force_mps <= 0.0 && vel.dot(dir) > OVERSHOOT_HOLD_MPS;
+            // A drift toward the follow track (an escape begun in the
+            // overshoot of a turn, its side back toward the new road) is not
+            // held: the road is where the drone is to go.
+            let toward_track = p.follow_track && (frame.e_perp * rel.q_m.y).dot(dir) > 0.0;
+            let overshooting = is_horizontal(side)
+                && step.force_mps <= 0.0
+                && vel.dot(dir) > OVERSHOOT_HOLD_MPS
+                && !toward_track;
             if overshooting {
                 let since = *act.hold_since_t_s.get_or_insert(input.t_s);
                 if input.t_s - since <= OVERSHOOT_HOLD_MAX_S {
