@@ -32,19 +32,25 @@ fn with_escape_setting(rel: &str, setting: &str) -> Scenario {
     escapefield_scenario::parse_str(&text, &format!("{rel} with {setting}")).expect("parse")
 }
 
+/// Flies `rel` with `escape`, `setting` in its `[planner.escape]` table: the
+/// scenario flown and its metrics.
+fn fly_with_setting(rel: &str, setting: &str) -> (Scenario, Metrics) {
+    let s = with_escape_setting(rel, setting);
+    let m = fly(&s, PlannerKind::Escape);
+    (s, m)
+}
+
 /// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
 /// it collides (the addition that setting turns off is what kept it clear).
 fn assert_hit_with_setting(rel: &str, setting: &str) {
-    let s = with_escape_setting(rel, setting);
-    let m = fly(&s, PlannerKind::Escape);
+    let (_, m) = fly_with_setting(rel, setting);
     assert!(m.collided, "outcome {}", m.outcome);
 }
 
 /// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
 /// it completes, keeping at least `share` of d0 from everything.
 fn assert_completes_with_setting(rel: &str, setting: &str, share: f64) {
-    let s = with_escape_setting(rel, setting);
-    let m = fly(&s, PlannerKind::Escape);
+    let (s, m) = fly_with_setting(rel, setting);
     assert_completed_with_clearance(&m, &s, share);
 }
 
@@ -491,11 +497,10 @@ fn waiting_for_the_road_a_left_turn_before_a_block_at_the_road_end_is_flown() {
 /// turn.
 #[test]
 fn without_waiting_for_the_road_the_side_step_before_the_turn_carries_the_drone_far_off_the_road() {
-    let s = with_escape_setting(
+    let (_, m) = fly_with_setting(
         "tests/t-junction-left-end-block-8mps.toml",
         "wait_for_the_road = false",
     );
-    let m = fly(&s, PlannerKind::Escape);
     assert!(
         m.max_right_offset_m > 12.0,
         "{:.2} m to the right",
@@ -552,8 +557,8 @@ fn under_noisy_gme_reports_the_gaps_of_three_pairs_are_passed_keeping_d0() {
 }
 
 /// The same with the trail laid from the estimate extrapolated to each
-/// cycle (`trail_from_fixes = false`): its direction swings with every noisy report and
-/// the drone is pushed into the first pair's left box.
+/// cycle (`trail_from_fixes = false`): its direction swings with every
+/// noisy report and the drone is pushed into the first pair's left box.
 #[test]
 fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
     assert_hit_with_setting(
@@ -573,15 +578,14 @@ fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
 }
 
 /// The same with the face beside the drone counted as 0 m ahead
-/// (`beside_is_not_ahead = false`; the trail still from fixes): the braking cap holds the drone
-/// still beside it until the GME is lost.
+/// (`beside_is_not_ahead = false`; the trail from fixes, as by default): the
+/// braking cap holds the drone still beside it until the GME is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {
-    let s = with_escape_setting(
+    let (_, m) = fly_with_setting(
         "tests/pair-gap-held-still-5mps.toml",
-        "trail_from_fixes = true\nbeside_is_not_ahead = false",
+        "beside_is_not_ahead = false",
     );
-    let m = fly(&s, PlannerKind::Escape);
     assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
 }
 

@@ -942,15 +942,14 @@ impl Law for EscapeLaw {
             fs += dir * step.force_mps;
             // Past the goal line and still moving away sideways: no speeding up along
             // the axis until that has stopped (the vehicle's tilt would be shared, and
-            // the sideways stop, starved, would overshoot).
-            // For at most `OVERSHOOT_HOLD_MAX_S` in a row: the attraction's
-            // sideways pull is gated meanwhile, and where the side's direction
-            // is not across the road (an escape started in the overshoot of a
-            // turn, its side along the new road) what is left of it can keep
-            // the drone drifting that way, the hold in force for good.
-            // A drift toward the follow track (an escape begun in the
-            // overshoot of a turn, its side back toward the new road) is not
-            // held: the road is where the drone is to go.
+            // the sideways stop, starved, would overshoot). Not while that drift
+            // is back toward the follow track (an escape begun in the overshoot
+            // of a turn, its side toward the new road): the road is where the
+            // drone is to go. For at most `OVERSHOOT_HOLD_MAX_S` in a row: the
+            // attraction's sideways pull is gated meanwhile, and where the
+            // side's direction is not across the road (its side along the new
+            // road) what is left of it can keep the drone drifting that way, the
+            // hold in force for good.
             let toward_track = p.follow_track && (frame.e_perp * rel.q_m.y).dot(dir) > 0.0;
             let overshooting = is_horizontal(side)
                 && step.force_mps <= 0.0
