@@ -188,3 +188,53 @@ fn the_highest_speeds_the_guarantee_allows_with_the_40_m_lidar() {
     assert!((20.0..21.0).contains(&v_tilt), "{v_tilt}");
     assert!((16.5..17.5).contains(&v_five), "{v_five}");
 }
+
+#[test]
+fn a_vehicle_a_little_over_the_range_speed_is_slowed_to_it_not_sent_to_rest() {
+    let cfg = on();
+    let vmax = cfg.max_speed_in_range_mps(VehicleLimits::default().radius_m, DT_S);
+    let mut s = shield();
+    let vel = DVec3::new(vmax + 0.3, 0.0, 0.0);
+    let wanted = DVec3::new(24.0, 0.0, 0.0);
+    let (out, action) = s.apply(wanted, at_10m(), vel, &[], &VehicleLimits::default(), DT_S);
+    assert_eq!(action, ShieldAction::Limited, "{out}");
+    assert!(
+        out.x > vmax - 0.5 && out.x <= vmax + 1e-9,
+        "slowed to the range's speed {vmax}: {out}"
+    );
+}
+
+#[test]
+fn too_fast_to_stop_for_a_face_ahead_it_brakes_keeping_the_planners_side_step() {
+    let mut s = shield();
+    let vel = DVec3::new(20.0, 0.0, 0.0);
+    // The planner side-steps to the right (-y) round a face 4 m wide 30 m
+    // ahead: too near to stop for from 20 m/s.
+    let wanted = DVec3::new(20.0, -3.0, 0.0);
+    let face = [wall_across(1, 30.0, -2.0, 2.0)];
+    let (out, action) = s.apply(
+        wanted,
+        at_10m(),
+        vel,
+        &face,
+        &VehicleLimits::default(),
+        DT_S,
+    );
+    assert_eq!(action, ShieldAction::Limited, "{out}");
+    assert!(out.x < 1.0, "brakes: {out}");
+    assert!(out.y <= -3.0, "keeps the side-step, faster: {out}");
+    // The next step the side-step kept is offered again, whatever the
+    // planner now asks (here: straight on).
+    let vel = DVec3::new(19.6, -0.1, 0.0);
+    let pos = at_10m() + DVec3::new(1.0, 0.0, 0.0);
+    let (next, action) = s.apply(
+        DVec3::new(20.0, 0.0, 0.0),
+        pos,
+        vel,
+        &face,
+        &VehicleLimits::default(),
+        DT_S,
+    );
+    assert_eq!(action, ShieldAction::Limited, "{next}");
+    assert!(next.y < 0.0, "goes on round the face: {next}");
+}

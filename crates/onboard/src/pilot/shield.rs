@@ -19,16 +19,26 @@
 //! candidates: `u` scaled down (by bisection), `u` turned horizontally by up
 //! to 90° either way at full, 70 % and 40 % of its speed, `u` with its
 //! component toward the nearest offending point removed (sliding along the
-//! surface), `u` without its component along the vehicle's velocity (the
-//! side-step goes on while it brakes), and level moves of its own in eight
-//! directions at 2, 5 and 8 m/s (out of a mover's way). Every candidate but rest is braked 0.1 s
-//! of flight at the vehicle's speed longer (the model's error from one step
-//! to the next). When even rest fails (the vehicle is already too fast or too
-//! near), the setpoint is 2 m/s away from the nearest threat, the hardest
-//! brake the autopilot's velocity loop flies (across a mover's relative
-//! velocity at 8 m/s instead), and the action says so. A drone already
-//! inside the margin is sent out the same way unless the planner's setpoint
-//! leaves at 0.5 m/s or more (at rest it would drift).
+//! surface), `u` without its component along the vehicle's velocity, and
+//! level moves of its own in eight directions at 2, 5 and 8 m/s (out of a
+//! mover's way). Every candidate but rest is braked 0.1 s of flight at the
+//! vehicle's speed longer (the model's error from one step to the next). A
+//! vehicle already faster than the range allows
+//! ([`ShieldConfig::max_speed_in_range_mps`]) may be sent any candidate no
+//! faster than that speed (it slows to it) rather than only rest.
+//!
+//! When none is safe, a side-step kept while braking is tried (the
+//! side-keeping stop: after the first period the vehicle flies toward what
+//! the side-step asks across its velocity, as the autopilot's velocity loop
+//! does, until its speed along the old way is gone, then rests): what the
+//! planner asks across the velocity, the side-step kept from the last step,
+//! and the planner's side at 2, 5 and 8 m/s. Then rest. When even rest fails
+//! (the vehicle is already too fast or too near), the setpoint is 2 m/s away
+//! from the nearest threat, the hardest brake the autopilot's velocity loop
+//! flies (across a mover's relative velocity at 8 m/s instead), and the
+//! action says so. A drone already inside the margin is sent out the same
+//! way unless the planner's setpoint leaves at 0.5 m/s or more (at rest it
+//! would drift).
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -60,6 +70,9 @@ const BEAM_GAP_RAD: f64 = 0.0175;
 /// in the frame of each mover (a mover closing on the stopped drone is not
 /// cleared by stopping), s.
 const REST_WATCH_S: f64 = 2.0;
+/// What the planner asks across the velocity counts as a side-step from
+/// this on (one the guarantee may fly faster while braking), m/s.
+const SIDE_STEP_MIN_MPS: f64 = 0.5;
 /// Directions of the guarantee's own moves (evenly round the compass) ...
 const DODGE_DIRECTIONS: usize = 8;
 /// ... at these speeds, m/s; the last is the speed of the dodge out of a
@@ -259,8 +272,8 @@ impl ShieldAction {
     }
 }
 
-/// The braking guarantee: its constants and its scratch space (it keeps no
-/// state from one step to the next).
+/// The braking guarantee: its constants, its scratch space and the one thing
+/// it keeps from one step to the next (the side-step it last kept).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Shield {
     cfg: ShieldConfig,
@@ -276,6 +289,13 @@ pub struct Shield {
     v0: DVec3,
     /// How far the stop of rest reaches horizontally this step, m.
     rest_far_m: f64,
+    /// The highest steady speed whose stop fits in the sensor's range this
+    /// step, m/s ([`ShieldConfig::max_speed_in_range_mps`]).
+    range_speed_mps: f64,
+    /// The side-step last sent as a side-keeping stop, m/s: offered again
+    /// the next step, so that a brake begun round a face goes on round it
+    /// whatever the planner asks next.
+    kept_side_mps: Option<DVec3>,
     /// Surface points near enough to matter this step (scratch).
     near: Vec<Near>,
     /// The exact shapes (the oracle) this step and their velocities (scratch).
@@ -291,23 +311,66 @@ struct Near {
     now_m: f64,
 }
 
+/// The most corners a stopping path has: the start, the reaction, the
+/// control period, up to [`KEEP_SIDE_CORNERS`] and the end of a
+/// side-keeping brake, the rest, and the wait at rest.
+const MAX_CORNERS: usize = 6 + KEEP_SIDE_CORNERS;
+/// Corners recorded along the brake of a side-keeping stop.
+const KEEP_SIDE_CORNERS: usize = 10;
+/// The integration step of a side-keeping stop, s.
+const KEEP_SIDE_STEP_S: f64 = 0.05;
+/// A side-keeping stop's brake ends when the speed along the way the vehicle
+/// was going is down to this, m/s ...
+const KEEP_SIDE_DONE_MPS: f64 = 0.2;
+/// ... or after this long, s.
+const KEEP_SIDE_MAX_S: f64 = 8.0;
+
 /// One stopping path: corners and the times they are reached, from the
 /// drone now to rest.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct StopPath {
-    corners: [(DVec3, f64); 5],
+    corners: [(DVec3, f64); MAX_CORNERS],
+    /// How many of `corners` are in use (at least 2).
+    n: usize,
 }
 
 impl StopPath {
+    /// A path through `corners` (at most [`MAX_CORNERS`], at least 1).
+    fn through(corners: &[(DVec3, f64)]) -> Self {
+        let mut s = StopPath {
+            corners: [(DVec3::ZERO, 0.0); MAX_CORNERS],
+            n: 0,
+        };
+        for &c in corners.iter().take(MAX_CORNERS) {
+            s.corners[s.n] = c;
+            s.n += 1;
+        }
+        if s.n == 1 {
+            s.corners[1] = s.corners[0];
+            s.n = 2;
+        }
+        s
+    }
+
+    /// The corners in use.
+    fn used(&self) -> &[(DVec3, f64)] {
+        &self.corners[..self.n]
+    }
+
+    /// The last corner: where the vehicle waits at rest, m, and when, s.
+    fn last(&self) -> (DVec3, f64) {
+        self.corners[self.n - 1]
+    }
+
     /// The last corner: where the vehicle comes to rest, m.
     fn end(&self) -> DVec3 {
-        self.corners[4].0
+        self.last().0
     }
 
     /// The farthest horizontal distance of a corner from the first, m.
     fn horizontal_reach_m(&self) -> f64 {
         let p0 = self.corners[0].0.truncate();
-        self.corners
+        self.used()
             .iter()
             .map(|(p, _)| (p.truncate() - p0).length())
             .fold(0.0, f64::max)
@@ -315,7 +378,7 @@ impl StopPath {
 
     /// Its length, m.
     fn length_m(&self) -> f64 {
-        self.corners
+        self.used()
             .windows(2)
             .map(|w| (w[1].0 - w[0].0).length())
             .sum()
@@ -326,7 +389,7 @@ impl StopPath {
     fn distance_m(&self, q_m: DVec3, vel_mps: DVec3) -> f64 {
         let at = |k: usize| self.corners[k].0 - vel_mps * self.corners[k].1;
         let mut d = f64::INFINITY;
-        for k in 0..4 {
+        for k in 0..self.n - 1 {
             d = d.min(seg_dist(q_m, at(k), at(k + 1)));
         }
         d
@@ -344,6 +407,8 @@ impl Shield {
             p0: DVec3::ZERO,
             v0: DVec3::ZERO,
             rest_far_m: 0.0,
+            range_speed_mps: f64::INFINITY,
+            kept_side_mps: None,
             near: Vec::new(),
             exact: Vec::new(),
         }
@@ -382,7 +447,11 @@ impl Shield {
         self.margin_m = PLAN_MARGIN_S * vel.length();
         (self.p0, self.v0) = (pos_m, vel);
         self.rest_far_m = self.path(DVec3::ZERO).horizontal_reach_m();
-        let reach_m = self.reach_m(u) + self.keep_m + self.margin_m;
+        self.range_speed_mps = self
+            .cfg
+            .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
+        let kept = self.kept_side_mps.take();
+        let reach_m = self.reach_m(u, kept) + self.keep_m + self.margin_m;
         self.collect(obstacles, reach_m);
 
         let (out, action) = if self.inside_margin() {
@@ -401,15 +470,25 @@ impl Shield {
         } else if self.safe(u) {
             (u, ShieldAction::Passed)
         } else {
-            let across = across_velocity(u, vel);
             match self.nearest_safe(u) {
                 Some(v) => (v, ShieldAction::Limited),
                 // Braking keeps the margin itself, only not the extra one:
                 // brake, keeping what the planner asks across the velocity
-                // (a side-step goes on while the vehicle slows) if that is safe.
-                None if self.safe_with(across, 0.0) => (across, ShieldAction::Limited),
-                None if self.safe_with(DVec3::ZERO, 0.0) => (DVec3::ZERO, ShieldAction::Limited),
-                None => (self.back_off(), ShieldAction::CannotStop),
+                // (a side-step goes on while the vehicle slows), or the
+                // side-step kept from the last step, if that is safe.
+                None => match self
+                    .side_steps(u, kept)
+                    .find(|&c| self.safe_keeping_side(c, 0.0))
+                {
+                    Some(c) => {
+                        self.kept_side_mps = Some(c);
+                        (c, ShieldAction::Limited)
+                    }
+                    None if self.safe_with(DVec3::ZERO, 0.0) => {
+                        (DVec3::ZERO, ShieldAction::Limited)
+                    }
+                    None => (self.back_off(), ShieldAction::CannotStop),
+                },
             }
         };
         (out, action)
@@ -433,7 +512,7 @@ impl Shield {
             (excess, n.pos_m, n.vel_mps)
         });
         let exact = self.exact.iter().map(|(g, vel)| {
-            let end = s.end() - *vel * s.corners[4].1;
+            let end = s.end() - *vel * s.last().1;
             (
                 g.distance(end) - self.keep_m,
                 g.nearest_point(self.p0),
@@ -474,6 +553,27 @@ impl Shield {
         (p0 - q)
             .try_normalize()
             .map_or(DVec3::ZERO, |away| away * BACK_OFF_MPS)
+    }
+
+    /// The side-steps tried as side-keeping stops, in order: what `u` asks
+    /// across the velocity, `kept`, and, when `u` asks at least
+    /// [`SIDE_STEP_MIN_MPS`] across horizontally, the same direction at
+    /// each of [`DODGE_SPEEDS_MPS`] faster than that (the planner's side-step
+    /// ramps up its speed; braking hard, the vehicle needs more sideways to
+    /// get round), m/s. Never faster up or down: above and below the lidar's
+    /// rings what is free is not known (a climb over a face seen only up to
+    /// the top ring was hit in the benchmark's `walls` at 20 m/s).
+    fn side_steps(&self, u: DVec3, kept: Option<DVec3>) -> impl Iterator<Item = DVec3> {
+        let across = across_velocity(u, self.v0);
+        let h = across.truncate();
+        let dir = (h.length() >= SIDE_STEP_MIN_MPS)
+            .then(|| h.try_normalize())
+            .flatten();
+        let faster = DODGE_SPEEDS_MPS.into_iter().filter_map(move |speed| {
+            let dir = dir?;
+            (speed > h.length()).then(|| DVec3::new(dir.x * speed, dir.y * speed, across.z))
+        });
+        std::iter::once(across).chain(kept).chain(faster)
     }
 
     /// The safe setpoint nearest to `u` among: `u` scaled down (the largest
@@ -550,8 +650,9 @@ impl Shield {
         self.path_with(u, 0.0)
     }
 
-    /// The stopping path of the setpoint `u`; `extra_m` lengthens the braking (the model's error).
-    fn path_with(&self, u: DVec3, extra_m: f64) -> StopPath {
+    /// The reaction and the first control period toward `u`: the corners
+    /// after each (position, m; time, s) and the velocity after the period, m/s.
+    fn first_period(&self, u: DVec3) -> ((DVec3, f64), (DVec3, f64), DVec3) {
         let (p0, v0) = (self.p0, self.v0);
         let delay_s = finite_or(self.cfg.reaction_s, 0.0).max(0.0);
         let dt_s = self.dt_s;
@@ -562,34 +663,93 @@ impl Shield {
         let dz = (u.z - v0.z).clamp(-VERTICAL_ACCEL_MPS2 * dt_s, VERTICAL_ACCEL_MPS2 * dt_s);
         let v1 = v0 + DVec3::new(dh.x, dh.y, dz);
         let pb = pa + (v0 + v1) * (0.5 * dt_s);
-        let vh = v1.truncate();
+        ((pa, delay_s), (pb, delay_s + dt_s), v1)
+    }
+
+    /// The straight brake to rest from `p_m` at `v_mps`, reached at `t_s`:
+    /// where it ends, m, and when, s; `extra_m` lengthens it.
+    fn brake_to_rest(&self, p_m: DVec3, v_mps: DVec3, t_s: f64, extra_m: f64) -> (DVec3, f64) {
+        let vh = v_mps.truncate();
         let sh = vh.length();
         let stop_h = vh.normalize_or_zero() * (self.cfg.stop_distance_m(sh) + extra_m);
-        let stop_z = v1.z * v1.z.abs() / (2.0 * VERTICAL_ACCEL_MPS2);
-        let pc = pb + DVec3::new(stop_h.x, stop_h.y, stop_z);
+        let stop_z = v_mps.z * v_mps.z.abs() / (2.0 * VERTICAL_ACCEL_MPS2);
         let t_stop = self
             .cfg
             .stop_time_s(sh)
-            .max(v1.z.abs() / VERTICAL_ACCEL_MPS2);
-        let (ta, tb) = (delay_s, delay_s + dt_s);
-        StopPath {
-            // At rest it waits for what moves: a mover still closing on the
-            // stopped drone is not cleared by the stop.
-            corners: [
-                (p0, 0.0),
-                (pa, ta),
-                (pb, tb),
-                (pc, tb + t_stop),
-                (pc, tb + t_stop + REST_WATCH_S),
-            ],
-        }
+            .max(v_mps.z.abs() / VERTICAL_ACCEL_MPS2);
+        (p_m + DVec3::new(stop_h.x, stop_h.y, stop_z), t_s + t_stop)
     }
 
-    /// How far any stopping path between rest and `u` reaches from `p0`, m.
-    fn reach_m(&self, u: DVec3) -> f64 {
-        self.path(u)
-            .length_m()
-            .max(self.path(DVec3::ZERO).length_m())
+    /// The stopping path of the setpoint `u`; `extra_m` lengthens the braking (the model's error).
+    fn path_with(&self, u: DVec3, extra_m: f64) -> StopPath {
+        let (a, b, v1) = self.first_period(u);
+        let (pc, tc) = self.brake_to_rest(b.0, v1, b.1, extra_m);
+        // At rest it waits for what moves: a mover still closing on the
+        // stopped drone is not cleared by the stop.
+        StopPath::through(&[(self.p0, 0.0), a, b, (pc, tc), (pc, tc + REST_WATCH_S)])
+    }
+
+    /// The stopping path of a side-step kept while braking: `u` for one
+    /// control period, then what `u` asks across the way the vehicle then
+    /// goes (its component along that way dropped), flown as the autopilot's
+    /// velocity loop flies it (the velocity error times
+    /// `velocity_gain_per_s`, at most the braking deceleration; vertically
+    /// braking at [`VERTICAL_ACCEL_MPS2`]: no climb is counted on) until the
+    /// speed along that way is gone, then rest. `extra_m` lengthens the last
+    /// braking (the model's error).
+    fn path_keeping_side(&self, u: DVec3, extra_m: f64) -> StopPath {
+        let (a, (pb, tb), v1) = self.first_period(u);
+        let along = v1.truncate().normalize_or_zero();
+        let uh = u.truncate();
+        let target_h = uh - along * uh.dot(along).max(0.0);
+        let a_h = self.cfg.brake_decel_mps2();
+        let k = self.cfg.gain_per_s();
+        let dz_max = VERTICAL_ACCEL_MPS2 * KEEP_SIDE_STEP_S;
+        let steps_max = (KEEP_SIDE_MAX_S / KEEP_SIDE_STEP_S) as usize;
+        let expected = (self.cfg.stop_time_s(v1.truncate().length()) / KEEP_SIDE_STEP_S).ceil();
+        let every = ((expected / KEEP_SIDE_CORNERS as f64).ceil() as usize).max(1);
+        let mut corners = [(DVec3::ZERO, 0.0); MAX_CORNERS];
+        corners[..3].copy_from_slice(&[(self.p0, 0.0), a, (pb, tb)]);
+        let mut n = 3;
+        let (mut p, mut v, mut t) = (pb, v1, tb);
+        for i in 1..=steps_max {
+            let vh = v.truncate();
+            let dv_h = ((target_h - vh) * k).clamp_length_max(a_h) * KEEP_SIDE_STEP_S;
+            let dv_z = (-v.z).clamp(-dz_max, dz_max);
+            let next = v + DVec3::new(dv_h.x, dv_h.y, dv_z);
+            p += (v + next) * (0.5 * KEEP_SIDE_STEP_S);
+            v = next;
+            t += KEEP_SIDE_STEP_S;
+            let done = v.truncate().dot(along) <= KEEP_SIDE_DONE_MPS;
+            if (done || i % every == 0) && n < 3 + KEEP_SIDE_CORNERS {
+                corners[n] = (p, t);
+                n += 1;
+            }
+            if done {
+                break;
+            }
+        }
+        if corners[n - 1].0 != p {
+            corners[n] = (p, t);
+            n += 1;
+        }
+        let (pc, tc) = self.brake_to_rest(p, v, t, extra_m);
+        corners[n] = (pc, tc);
+        corners[n + 1] = (pc, tc + REST_WATCH_S);
+        StopPath::through(&corners[..n + 2])
+    }
+
+    /// How far any stopping path between rest and `u` (and the side-keeping
+    /// stops of `u` across the velocity and of `kept`) reaches from `p0`, m.
+    fn reach_m(&self, u: DVec3, kept: Option<DVec3>) -> f64 {
+        self.side_steps(u, kept)
+            .map(|c| self.path_keeping_side(c, 0.0).length_m())
+            .fold(
+                self.path(u)
+                    .length_m()
+                    .max(self.path(DVec3::ZERO).length_m()),
+                f64::max,
+            )
     }
 
     /// The surface points within `reach_m` of the drone (a mover's, within
@@ -639,7 +799,18 @@ impl Shield {
 
     /// [`Self::safe`] with the braking lengthened by `extra_m`.
     fn safe_with(&self, u: DVec3, extra_m: f64) -> bool {
-        let s = self.path_with(u, extra_m);
+        self.safe_path(&self.path_with(u, extra_m), u)
+    }
+
+    /// Whether the side-keeping stop of `u` ([`Self::path_keeping_side`])
+    /// keeps the margin and the range, its braking lengthened by `extra_m`.
+    fn safe_keeping_side(&self, u: DVec3, extra_m: f64) -> bool {
+        self.safe_path(&self.path_keeping_side(u, extra_m), u)
+    }
+
+    /// Whether the stopping path `s` of the setpoint `u` keeps the margin
+    /// and the range.
+    fn safe_path(&self, s: &StopPath, u: DVec3) -> bool {
         let range = self.cfg.sensor_range_m;
         if range.is_finite() && range > 0.0 {
             let far = s.horizontal_reach_m();
@@ -647,9 +818,15 @@ impl Shield {
             let late_m =
                 self.v0.truncate().length() * (self.cfg.scan_period_s.max(0.0) + self.dt_s);
             // Rest always passes this test: the range bounds how far the
-            // stop may reach beyond the shortest stop there is.
+            // stop may reach beyond the shortest stop there is. A vehicle
+            // already faster than the range allows may be sent any setpoint
+            // no faster than that speed and than its own (it slows to it)
+            // rather than only rest.
+            let speed = u.truncate().length();
+            let slowing = speed <= self.range_speed_mps.min(self.v0.truncate().length());
             if far + self.keep_m + BEAM_GAP_RAD * range + late_m > range
                 && far > self.rest_far_m + 1e-9
+                && !slowing
             {
                 return false;
             }
@@ -663,7 +840,7 @@ impl Shield {
         }
         for (g, vel) in &self.exact {
             let keep = self.keep_from(g.distance(self.p0));
-            for w in s.corners.windows(2) {
+            for w in s.used().windows(2) {
                 let ((a, ta), (b, tb)) = (w[0], w[1]);
                 let n = (((b - a).length() / EXACT_SAMPLE_M).ceil() as usize).clamp(1, 400);
                 for i in 0..=n {
