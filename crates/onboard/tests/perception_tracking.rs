@@ -284,3 +284,39 @@ fn a_crosser_coming_into_range_gets_its_velocity_within_half_a_second() {
     // The baseline rule as it was: still taken for still at that time.
     assert_eq!(crosser_entering_range(false, 5), DVec3::ZERO);
 }
+
+/// The two inner faces of a 3.8 m gap, tall slabs 10 m ahead: the left one
+/// alone in one scan, the right one alone in the next (as when beam dropout
+/// loses one face's fragment).
+fn gap_faces_one_at_a_time(cfg: PerceptionConfig) -> (u64, u64) {
+    let left = aligned_box(DVec3::new(15.0, 2.9, 20.0), DVec3::new(10.0, 2.0, 40.0));
+    let right = aligned_box(DVec3::new(15.0, -2.9, 20.0), DVec3::new(10.0, 2.0, 40.0));
+    let mut p = Perception::new(cfg);
+    let pos = DVec3::new(0.0, 0.0, 10.0);
+    let mut ids = Vec::new();
+    let faces = [
+        (left, DVec3::new(10.0, 1.9, 10.0)),
+        (right, DVec3::new(10.0, -1.9, 10.0)),
+    ];
+    for (k, (shape, face_m)) in faces.into_iter().enumerate() {
+        let t = SCAN_PERIOD_S * k as f64;
+        let s = scan::scan(&Pattern::DEFAULT, t, pos, &[shape]);
+        p.update_scan(&s, &vehicle(t, pos, DVec3::ZERO));
+        let list = p.obstacles();
+        ids.push(nearest_to(list, face_m).id);
+    }
+    (ids[0], ids[1])
+}
+
+#[test]
+fn the_two_faces_of_a_gap_never_share_a_track_id() {
+    let (left, right) = gap_faces_one_at_a_time(PerceptionConfig::default());
+    assert_ne!(left, right, "the right face is a new track");
+    // With the centroid gate alone (2 m plus half the slabs' 40 m box
+    // diagonal) the right face took the left one's id.
+    let (left, right) = gap_faces_one_at_a_time(PerceptionConfig {
+        gate_by_box_gap: false,
+        ..PerceptionConfig::default()
+    });
+    assert_eq!(left, right);
+}

@@ -143,6 +143,14 @@ pub struct PerceptionConfig {
     /// `track_gate_m + half the larger of their box diagonals` of the track's
     /// predicted centroid, m (default 2.0).
     pub track_gate_m: f64,
+    /// The boxes too must be near (our addition, default true): a cluster is
+    /// associated with a track only if its box lies within `track_gate_m` of
+    /// the track's latest box moved by its velocity. Under beam dropout a
+    /// tall face breaks into fragments whose boxes' half diagonals widen the
+    /// centroid gate to metres, and the fragments of the two faces of a 3.8 m
+    /// gap swapped ids, so that an escape took the other face for its
+    /// obstacle (false: the centroid gate alone).
+    pub gate_by_box_gap: bool,
     /// Gain of the track velocity filter per scan (default 0.35: 10 % of a
     /// step left after 6 scans, 0.6 s at 10 Hz).
     pub velocity_gain: f64,
@@ -208,6 +216,7 @@ impl PerceptionConfig {
             cluster_min_angle_rad: 10f64.to_radians(),
             max_points_per_cluster: 400,
             track_gate_m: 2.0,
+            gate_by_box_gap: true,
             velocity_gain: 0.35,
             static_speed_mps: 0.5,
             min_track_hits: 3,

@@ -115,6 +115,15 @@ impl Track {
         }
     }
 
+    /// The gap between its latest box moved by `shift_m` and the box
+    /// `lo_m`-`hi_m` (0 where they overlap), m.
+    fn box_gap_m(&self, shift_m: DVec3, lo_m: DVec3, hi_m: DVec3) -> f64 {
+        self.history.back().map_or(0.0, |o| {
+            let (a_lo, a_hi) = (o.lo_m + shift_m, o.hi_m + shift_m);
+            (a_lo - hi_m).max(lo_m - a_hi).max(DVec3::ZERO).length()
+        })
+    }
+
     fn diag_m(&self) -> f64 {
         self.history
             .back()
@@ -208,7 +217,9 @@ impl Tracker {
             for (ci, c) in clusters.iter().enumerate() {
                 let dist = (c.centroid_m - predicted).length();
                 let gate = cfg.track_gate_m + 0.5 * tr.diag_m().max((c.hi_m - c.lo_m).length());
-                if dist <= gate {
+                let boxes_near = !cfg.gate_by_box_gap
+                    || tr.box_gap_m(predicted - tr.centroid_m, c.lo_m, c.hi_m) <= cfg.track_gate_m;
+                if dist <= gate && boxes_near {
                     pairs.push((dist, ti, ci));
                 }
             }
