@@ -567,23 +567,31 @@ fn with_the_trail_laid_from_the_extrapolated_estimate_the_first_pair_is_hit() {
     );
 }
 
-/// A gap between two boxes entered 0.8 m from one of them, the side-step for
-/// that box in force toward it, under the degraded faults: with
-/// `beside_is_not_ahead` (on by default; with `trail_from_fixes`,
-/// without which a later pair is hit) the face beside the drone is not a
-/// face ahead, and the drone flies on through the gap.
+/// A gap between two boxes entered 0.8 m from one of them under the
+/// degraded faults (the side-step that once steered it toward that box came
+/// from the two faces' fragments swapping track ids, which the box gate of
+/// perception's tracking ends): the drone flies on through the gap.
 #[test]
 fn a_drone_in_a_gap_too_near_one_side_flies_on_through_it() {
     assert_escape_completes("tests/pair-gap-held-still-5mps.toml", 0.5);
 }
 
-/// The same with the face beside the drone counted as 0 m ahead
-/// (`beside_is_not_ahead = false`; the trail from fixes, as by default): the
-/// braking cap holds the drone still beside it until the GME is lost.
+/// A 3.3 m gap 18.8 m long under the degraded faults, the drone swayed from
+/// side to side in it by the noisy follow point: with `beside_is_not_ahead`
+/// (on by default) the faces beside it are not faces ahead and it flies on
+/// through. A close pass in those winds: 0.20 m at the least.
+#[test]
+fn a_drone_swayed_in_a_long_gap_flies_on_through_it() {
+    assert_escape_completes("tests/pair-gap-crawl-5mps.toml", 0.15);
+}
+
+/// The same with a face beside the drone counted as 0 m ahead
+/// (`beside_is_not_ahead = false`): the braking cap holds the drone crawling
+/// through the gap until the GME is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {
     let (_, m) = fly_with_setting(
-        "tests/pair-gap-held-still-5mps.toml",
+        "tests/pair-gap-crawl-5mps.toml",
         "beside_is_not_ahead = false",
     );
     assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
