@@ -151,7 +151,7 @@ fn find(parent: &mut [usize], mut i: usize) -> usize {
 }
 
 /// The gap between two axis-aligned boxes (0 when they overlap), m.
-fn aabb_gap(lo_a: DVec3, hi_a: DVec3, lo_b: DVec3, hi_b: DVec3) -> f64 {
+pub(crate) fn aabb_gap(lo_a: DVec3, hi_a: DVec3, lo_b: DVec3, hi_b: DVec3) -> f64 {
     let d = (lo_a - hi_b).max(lo_b - hi_a).max(DVec3::ZERO);
     d.length()
 }

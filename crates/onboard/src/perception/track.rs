@@ -43,6 +43,7 @@ use std::collections::VecDeque;
 use glam::DVec3;
 
 use super::cluster::Cluster;
+use super::describe::aabb_gap;
 use super::{ObstacleShape, PerceptionConfig, TrackedObstacle};
 
 /// One past observation of a track.
@@ -119,8 +120,7 @@ impl Track {
     /// `lo_m`-`hi_m` (0 where they overlap), m.
     fn box_gap_m(&self, shift_m: DVec3, lo_m: DVec3, hi_m: DVec3) -> f64 {
         self.history.back().map_or(0.0, |o| {
-            let (a_lo, a_hi) = (o.lo_m + shift_m, o.hi_m + shift_m);
-            (a_lo - hi_m).max(lo_m - a_hi).max(DVec3::ZERO).length()
+            aabb_gap(o.lo_m + shift_m, o.hi_m + shift_m, lo_m, hi_m)
         })
     }
 

@@ -335,20 +335,13 @@ struct StopPath {
 }
 
 impl StopPath {
-    /// A path through `corners` (at most [`MAX_CORNERS`], at least 1).
+    /// A path through `corners` (at least 2, at most [`MAX_CORNERS`]).
     fn through(corners: &[(DVec3, f64)]) -> Self {
         let mut s = StopPath {
             corners: [(DVec3::ZERO, 0.0); MAX_CORNERS],
-            n: 0,
+            n: corners.len().min(MAX_CORNERS),
         };
-        for &c in corners.iter().take(MAX_CORNERS) {
-            s.corners[s.n] = c;
-            s.n += 1;
-        }
-        if s.n == 1 {
-            s.corners[1] = s.corners[0];
-            s.n = 2;
-        }
+        s.corners[..s.n].copy_from_slice(&corners[..s.n]);
         s
     }
 
@@ -451,7 +444,7 @@ impl Shield {
             .cfg
             .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
         let kept = self.kept_side_mps.take();
-        let reach_m = self.reach_m(u, kept) + self.keep_m + self.margin_m;
+        let reach_m = self.reach_m(u) + self.keep_m + self.margin_m;
         self.collect(obstacles, reach_m);
 
         let (out, action) = if self.inside_margin() {
@@ -476,10 +469,7 @@ impl Shield {
                 // brake, keeping what the planner asks across the velocity
                 // (a side-step goes on while the vehicle slows), or the
                 // side-step kept from the last step, if that is safe.
-                None => match self
-                    .side_steps(u, kept)
-                    .find(|&c| self.safe_keeping_side(c, 0.0))
-                {
+                None => match self.first_safe_side_step(u, kept, obstacles, reach_m) {
                     Some(c) => {
                         self.kept_side_mps = Some(c);
                         (c, ShieldAction::Limited)
@@ -736,20 +726,43 @@ impl Shield {
         let (pc, tc) = self.brake_to_rest(p, v, t, extra_m);
         corners[n] = (pc, tc);
         corners[n + 1] = (pc, tc + REST_WATCH_S);
-        StopPath::through(&corners[..n + 2])
+        StopPath { corners, n: n + 2 }
     }
 
-    /// How far any stopping path between rest and `u` (and the side-keeping
-    /// stops of `u` across the velocity and of `kept`) reaches from `p0`, m.
-    fn reach_m(&self, u: DVec3, kept: Option<DVec3>) -> f64 {
-        self.side_steps(u, kept)
-            .map(|c| self.path_keeping_side(c, 0.0).length_m())
-            .fold(
-                self.path(u)
-                    .length_m()
-                    .max(self.path(DVec3::ZERO).length_m()),
-                f64::max,
-            )
+    /// How far any stopping path between rest and `u` reaches from `p0`, m.
+    fn reach_m(&self, u: DVec3) -> f64 {
+        self.path(u)
+            .length_m()
+            .max(self.path(DVec3::ZERO).length_m())
+    }
+
+    /// The first of [`Self::side_steps`] whose side-keeping stop keeps the
+    /// margin itself, the surface points gathered again first if those stops
+    /// reach farther than `collected_m` (the reach the points were gathered
+    /// for); only when nothing else is safe, so the planner step's usual
+    /// cost does not include them.
+    fn first_safe_side_step(
+        &mut self,
+        u: DVec3,
+        kept: Option<DVec3>,
+        obstacles: &[TrackedObstacle],
+        collected_m: f64,
+    ) -> Option<DVec3> {
+        let paths: Vec<(DVec3, StopPath)> = self
+            .side_steps(u, kept)
+            .map(|c| (c, self.path_keeping_side(c, 0.0)))
+            .collect();
+        let reach_m = paths
+            .iter()
+            .map(|(_, s)| s.length_m() + self.keep_m + self.margin_m)
+            .fold(collected_m, f64::max);
+        if reach_m > collected_m {
+            self.collect(obstacles, reach_m);
+        }
+        paths
+            .into_iter()
+            .find(|(c, s)| self.safe_path(s, *c))
+            .map(|(c, _)| c)
     }
 
     /// The surface points within `reach_m` of the drone (a mover's, within
@@ -800,12 +813,6 @@ impl Shield {
     /// [`Self::safe`] with the braking lengthened by `extra_m`.
     fn safe_with(&self, u: DVec3, extra_m: f64) -> bool {
         self.safe_path(&self.path_with(u, extra_m), u)
-    }
-
-    /// Whether the side-keeping stop of `u` ([`Self::path_keeping_side`])
-    /// keeps the margin and the range, its braking lengthened by `extra_m`.
-    fn safe_keeping_side(&self, u: DVec3, extra_m: f64) -> bool {
-        self.safe_path(&self.path_keeping_side(u, extra_m), u)
     }
 
     /// Whether the stopping path `s` of the setpoint `u` keeps the margin
