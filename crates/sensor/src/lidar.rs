@@ -125,21 +125,18 @@ impl Lidar {
             DMat3::from_quat(attitude)
         };
         let range = self.range_m;
-        // The ground returns only to a sensor above it.
+        // The ground returns only to a sensor above it. (Branch-free: the
+        // beams of one ring may point either side of level.)
         let above_ground = origin_m.z > 0.0;
+        let origin_z = origin_m.z;
         scan.beams
-            .extend(self.layout.dirs_body.iter().map(|&dir_body| {
+            .extend(self.layout.dirs_body.iter().map(move |&dir_body| {
                 let dir = rot * dir_body;
-                let mut best = f64::INFINITY;
-                if above_ground && dir.z < 0.0 {
-                    let t = origin_m.z / -dir.z;
-                    if t <= range {
-                        best = t;
-                    }
-                }
+                let t = origin_z / -dir.z;
+                let hits_ground = above_ground & (dir.z < 0.0) & (t <= range);
                 LidarBeam {
                     dir_world: dir,
-                    range_m: best,
+                    range_m: if hits_ground { t } else { f64::INFINITY },
                 }
             }));
         // Then each obstacle in range, nearest first, against the beams

@@ -19,6 +19,8 @@ use super::{count_corrupt, LidarScan, PerceptionConfig, SurfacePoint};
 const NO_RETURN: u32 = u32::MAX;
 const GROUND: u32 = u32::MAX - 1;
 const UNLABELED: u32 = u32::MAX - 2;
+// The label pass adds "below the ground" to UNLABELED.
+const _: () = assert!(GROUND == UNLABELED + 1);
 
 /// Per-point flags.
 const F_CUT: u8 = 1;
@@ -209,27 +211,24 @@ pub(crate) fn cluster_scan(
     };
 
     // Labels of the beams: no return, ground, or a point of an obstacle.
+    // Branch-free: a scan mixes the three kinds beam by beam. (`r <= max_range`
+    // with a finite `max_range` also refuses an infinite or NaN range.)
     s.label.clear();
-    s.label.reserve(n);
-    for b in beams {
+    s.label.resize(n, NO_RETURN);
+    let origin_z = origin_m.z;
+    for (label, b) in s.label.iter_mut().zip(beams) {
         let r = b.range_m;
         // A direction that is not unit (or not finite) is a corrupt beam.
-        let label = if r > 0.0
-            && r <= max_range
-            && r.is_finite()
-            && (b.dir_world.length_squared() - 1.0).abs() < 0.01
-        {
-            if origin_m.z + b.dir_world.z * r < ground {
-                GROUND
-            } else {
-                UNLABELED
-            }
+        let returned =
+            (r > 0.0) & (r <= max_range) & ((b.dir_world.length_squared() - 1.0).abs() < 0.01);
+        let below = origin_z + b.dir_world.z * r < ground;
+        *label = if returned {
+            UNLABELED + u32::from(below)
         } else {
-            // (A beam with a return is neither.)
-            corrupt += u64::from(b.is_corrupt());
             NO_RETURN
         };
-        s.label.push(label);
+        // (A beam with a return is neither.)
+        corrupt += u64::from(!returned & b.is_corrupt());
     }
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;
