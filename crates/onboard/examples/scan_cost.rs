@@ -27,7 +27,9 @@ fn main() -> ExitCode {
         None => 5.0,
         Some(Ok(d)) if d.is_finite() && d > 0.0 => d,
         Some(_) => {
-            eprintln!("scan_cost: the distance (first argument) must be a positive number of metres");
+            eprintln!(
+                "scan_cost: the distance (first argument) must be a positive number of metres"
+            );
             return ExitCode::FAILURE;
         }
     };

@@ -124,6 +124,100 @@ fn chord(a: DVec3, b: DVec3) -> f64 {
     }
 }
 
+/// The scan's beams as a grid, with what the same-surface test needs.
+struct Grid<'a> {
+    beams: &'a [super::LidarBeam],
+    origin_m: DVec3,
+    /// Squared `cluster_gap_m`, m².
+    gap2_m2: f64,
+    /// Tangent of `cluster_min_angle_rad`.
+    tan_min: f64,
+    /// A point at this range or beyond, next to a beam without return, is
+    /// where a surface runs on out of range, m.
+    range_cut_from_m: f64,
+}
+
+/// The beam being grown from: its cluster, point (m) and range (m).
+struct Here {
+    id: u32,
+    pi: DVec3,
+    ri: f64,
+}
+
+impl Grid<'_> {
+    /// Beam `j`'s point and range, m (valid where its label is not NO_RETURN).
+    #[inline(always)]
+    fn point(&self, j: usize) -> (DVec3, f64) {
+        let b = &self.beams[j];
+        (self.origin_m + b.dir_world * b.range_m, b.range_m)
+    }
+
+    /// Same surface: closer than the gap, or the line between the two points
+    /// makes at least the minimum angle with the farther beam (Bogoslavskyi &
+    /// Stachniss 2016); `(sin, cos)` of the angle between the beams.
+    #[inline(always)]
+    fn same(&self, pi: DVec3, ri: f64, pj: DVec3, rj: f64, (sin, cos): (f64, f64)) -> bool {
+        if (pi - pj).length_squared() <= self.gap2_m2 {
+            return true;
+        }
+        let (near, far) = if ri < rj { (ri, rj) } else { (rj, ri) };
+        let den = far - near * cos;
+        den <= 0.0 || near * sin >= self.tan_min * den
+    }
+
+    /// The neighbour `j` (at `(ring, azimuth step)`, `sc` the sine and
+    /// cosine of the angle between the two beams) of the beam `here`: joins
+    /// it to `here`'s cluster (and to the stack) when it is an unlabelled
+    /// point of the same surface; `here`'s flags that it gives.
+    #[inline(always)]
+    fn neighbour(
+        &self,
+        here: &Here,
+        j: usize,
+        (ring_j, az_j): (usize, usize),
+        sc: (f64, f64),
+        label: &mut [u32],
+        stack: &mut Vec<(u32, u32, u32)>,
+    ) -> u8 {
+        let label_j = label[j];
+        match label_j {
+            NO_RETURN => {
+                if here.ri >= self.range_cut_from_m {
+                    // The surface runs on out of range.
+                    F_BOUNDARY | F_CUT | F_SIDE_CUT
+                } else {
+                    F_BOUNDARY
+                }
+            }
+            GROUND => {
+                let (pj, rj) = self.point(j);
+                if rj < here.ri || self.same(here.pi, here.ri, pj, rj, sc) {
+                    // It stands on the ground, or the ground hides its lower part.
+                    F_BOUNDARY | F_CONTACT
+                } else {
+                    F_BOUNDARY
+                }
+            }
+            _ if label_j == here.id => 0,
+            _ => {
+                let (pj, rj) = self.point(j);
+                if self.same(here.pi, here.ri, pj, rj, sc) {
+                    if label_j == UNLABELED {
+                        label[j] = here.id;
+                        stack.push((j as u32, ring_j as u32, az_j as u32));
+                    }
+                    0
+                } else if rj < here.ri {
+                    // A nearer obstacle hides what lies beyond this point.
+                    F_BOUNDARY | F_CUT | F_SIDE_CUT
+                } else {
+                    F_BOUNDARY
+                }
+            }
+        }
+    }
+}
+
 /// Clusters `scan`, taken from `origin_m` (finite); also the number of its
 /// corrupt beams ([`super::LidarBeam::is_corrupt`]), counted in the same pass.
 pub(crate) fn cluster_scan(
@@ -192,22 +286,12 @@ pub(crate) fn cluster_scan(
     s.az_sc.extend(s.az_chord.iter().map(|&c| sin_cos(c)));
     s.el_sc.clear();
     s.el_sc.extend(s.el_chord.iter().map(|&c| sin_cos(c)));
-    let gap2 = gap * gap;
-    // Same surface: closer than the gap, or the line between the two points
-    // makes at least the minimum angle with the farther beam (Bogoslavskyi &
-    // Stachniss 2016).
-    let same = |pi: DVec3, ri: f64, pj: DVec3, rj: f64, (sin, cos): (f64, f64)| {
-        if (pi - pj).length_squared() <= gap2 {
-            return true;
-        }
-        let (near, far) = if ri < rj { (ri, rj) } else { (rj, ri) };
-        let den = far - near * cos;
-        den <= 0.0 || near * sin >= tan_min * den
-    };
-    // A beam's point and range (valid where its kind is not NO_RETURN).
-    let point = |j: usize| {
-        let b = &beams[j];
-        (origin_m + b.dir_world * b.range_m, b.range_m)
+    let grid = Grid {
+        beams,
+        origin_m,
+        gap2_m2: gap * gap,
+        tan_min,
+        range_cut_from_m: range_cut_from,
     };
 
     // Labels of the beams: no return, ground, or a point of an obstacle.
@@ -257,79 +341,64 @@ pub(crate) fn cluster_scan(
         s.members.clear();
         while let Some((i, ring, az)) = s.stack.pop() {
             let (i, ring, az) = (i as usize, ring as usize, az as usize);
-            let (pi, ri) = point(i);
+            let (pi, ri) = grid.point(i);
+            let here = Here { id, pi, ri };
             let mut flags = 0u8;
-            // Neighbours: (beam index, ring, azimuth step).
+            // The neighbours left, right, down and up, in that order (the
+            // order the cluster's members come in); a missing one at the
+            // grid's edge says what lies beyond it.
+            let az_sc = s.az_sc[ring];
+            let side_edge = F_CUT | F_SIDE_CUT;
             let left = if az > 0 {
-                Some((i - 1, ring, az - 1))
+                Some((i - 1, az - 1))
             } else if wraps {
-                Some((i + n_az - 1, ring, n_az - 1))
+                Some((i + n_az - 1, n_az - 1))
             } else {
                 None
+            };
+            flags |= match left {
+                Some((j, az_j)) => {
+                    grid.neighbour(&here, j, (ring, az_j), az_sc, &mut s.label, &mut s.stack)
+                }
+                None => F_BOUNDARY | side_edge,
             };
             let right = if az + 1 < n_az {
-                Some((i + 1, ring, az + 1))
+                Some((i + 1, az + 1))
             } else if wraps {
-                Some((i + 1 - n_az, ring, 0))
+                Some((i + 1 - n_az, 0))
             } else {
                 None
             };
-            let down = (ring > 0).then(|| (i - n_az, ring - 1, az));
-            let up = (ring + 1 < n_ring).then_some((i + n_az, ring + 1, az));
-            let el_down = if ring > 0 {
-                s.el_sc[ring - 1]
-            } else {
-                (0.0, 1.0)
-            };
-            let el_up = s.el_sc.get(ring).copied().unwrap_or((0.0, 1.0));
-            // (neighbour, sine and cosine of the beam angle, what its absence
-            // at the grid's edge means)
-            let nbrs = [
-                (left, s.az_sc[ring], F_CUT | F_SIDE_CUT),
-                (right, s.az_sc[ring], F_CUT | F_SIDE_CUT),
-                (down, el_down, if up_is_higher { F_BOTTOM } else { F_TOP }),
-                (up, el_up, if up_is_higher { F_TOP } else { F_BOTTOM }),
-            ];
-            for (nb, beam_angle, edge_flags) in nbrs {
-                let Some((j, ring_j, az_j)) = nb else {
-                    flags |= F_BOUNDARY | edge_flags;
-                    continue;
-                };
-                let label_j = s.label[j];
-                match label_j {
-                    NO_RETURN => {
-                        flags |= F_BOUNDARY;
-                        if ri >= range_cut_from {
-                            // The surface runs on out of range.
-                            flags |= F_CUT | F_SIDE_CUT;
-                        }
-                    }
-                    GROUND => {
-                        flags |= F_BOUNDARY;
-                        let (pj, rj) = point(j);
-                        if rj < ri || same(pi, ri, pj, rj, beam_angle) {
-                            // It stands on the ground, or the ground hides its lower part.
-                            flags |= F_CONTACT;
-                        }
-                    }
-                    _ if label_j == id => {}
-                    _ => {
-                        let (pj, rj) = point(j);
-                        if same(pi, ri, pj, rj, beam_angle) {
-                            if label_j == UNLABELED {
-                                s.label[j] = id;
-                                s.stack.push((j as u32, ring_j as u32, az_j as u32));
-                            }
-                        } else {
-                            flags |= F_BOUNDARY;
-                            if rj < ri {
-                                // A nearer obstacle hides what lies beyond this point.
-                                flags |= F_CUT | F_SIDE_CUT;
-                            }
-                        }
-                    }
+            flags |= match right {
+                Some((j, az_j)) => {
+                    grid.neighbour(&here, j, (ring, az_j), az_sc, &mut s.label, &mut s.stack)
                 }
-            }
+                None => F_BOUNDARY | side_edge,
+            };
+            flags |= if ring > 0 {
+                grid.neighbour(
+                    &here,
+                    i - n_az,
+                    (ring - 1, az),
+                    s.el_sc[ring - 1],
+                    &mut s.label,
+                    &mut s.stack,
+                )
+            } else {
+                F_BOUNDARY | if up_is_higher { F_BOTTOM } else { F_TOP }
+            };
+            flags |= if ring + 1 < n_ring {
+                grid.neighbour(
+                    &here,
+                    i + n_az,
+                    (ring + 1, az),
+                    s.el_sc[ring],
+                    &mut s.label,
+                    &mut s.stack,
+                )
+            } else {
+                F_BOUNDARY | if up_is_higher { F_TOP } else { F_BOTTOM }
+            };
             s.members.push(Member {
                 // A one-ring scan's point stands for a column at the sensor's
                 // altitude, wherever the tilted ring met it.
