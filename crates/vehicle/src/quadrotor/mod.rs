@@ -76,6 +76,8 @@ pub struct Quadrotor {
     rotor_speed_radps: [f64; 4],
     /// Rotor speed commands from the mixer, rad/s.
     rotor_cmd_radps: [f64; 4],
+    /// The rotor speeds' lag over the last physics step's length.
+    rotor_lag: rotor::RotorLag,
     mixer: Mixer,
     vel_ctrl: VelocityController,
     rate_ctrl: RateController,
@@ -123,6 +125,7 @@ impl Quadrotor {
             body,
             rotor_speed_radps: [0.0; 4],
             rotor_cmd_radps: [0.0; 4],
+            rotor_lag: rotor::RotorLag::new(MAX_PHYSICS_STEP_S, &cfg.airframe),
             mixer: Mixer::new(&cfg.airframe),
             vel_ctrl: VelocityController::new(&cfg.gains),
             rate_ctrl: RateController::new(&cfg.gains),
@@ -271,27 +274,24 @@ impl Quadrotor {
     }
 
     fn physics(&mut self, dt_s: f64, wind_mps: DVec3) {
-        let af = self.cfg.airframe;
+        let af = &self.cfg.airframe;
         let b = self.body;
+        let air_body =
+            rotor::BodyInAir::new(b.world_from_body, b.vel_mps, b.omega_body_radps, wind_mps);
         let mut force = DVec3::ZERO;
         let mut torque = DVec3::ZERO;
         for (rotor, w) in af.rotors.iter().zip(self.rotor_speed_radps) {
-            let r = rotor::rotor_wrench(
-                rotor,
-                w,
-                b.world_from_body,
-                b.vel_mps,
-                b.omega_body_radps,
-                wind_mps,
-                &af,
-            );
+            let r = rotor::rotor_wrench(rotor, w, &air_body, af);
             force += r.force_world_n;
             torque += r.torque_body_nm;
         }
         let air = b.vel_mps - wind_mps;
         force -= air * (air.length() * af.body_drag_coefficient_n_per_mps2);
+        if !self.rotor_lag.is_for(dt_s, af) {
+            self.rotor_lag = rotor::RotorLag::new(dt_s, af);
+        }
         for (w, cmd) in self.rotor_speed_radps.iter_mut().zip(self.rotor_cmd_radps) {
-            *w = rotor::lag_rotor_speed(*w, cmd, dt_s, &af);
+            *w = self.rotor_lag.step(*w, cmd);
         }
         self.body
             .integrate(dt_s, force, torque, af.mass_kg, af.inertia_kgm2);

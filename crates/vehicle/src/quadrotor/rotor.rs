@@ -5,24 +5,85 @@
 use super::airframe::{IrisAirframe, RotorSpec};
 use glam::{DQuat, DVec3};
 
-/// The first-order lag of a rotor's speed to its command (Gazebo's `FirstOrderFilter`:
-/// time constant `up` when speeding up, `down` when slowing down, exact discretisation).
-pub(crate) fn lag_rotor_speed(
-    speed_radps: f64,
-    cmd_radps: f64,
+/// The first-order lag of the rotors' speeds to their commands over one step
+/// (Gazebo's `FirstOrderFilter`: time constant `up` when speeding up, `down`
+/// when slowing down, exact discretisation), its factors exp(-dt/tau) worked
+/// out once for a step length (`None`: a time constant that is not positive,
+/// the speed follows its command at once).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct RotorLag {
     dt_s: f64,
-    airframe: &IrisAirframe,
-) -> f64 {
-    let tau_s = if cmd_radps > speed_radps {
-        airframe.time_constant_up_s
-    } else {
-        airframe.time_constant_down_s
-    };
-    if tau_s <= 0.0 {
-        return cmd_radps;
+    tau_up_s: f64,
+    tau_down_s: f64,
+    up: Option<f64>,
+    down: Option<f64>,
+}
+
+impl RotorLag {
+    /// The lag over steps of `dt_s` (s) with the airframe's time constants.
+    pub(crate) fn new(dt_s: f64, airframe: &IrisAirframe) -> RotorLag {
+        let factor = |tau_s: f64| (tau_s > 0.0).then(|| (-dt_s / tau_s).exp());
+        RotorLag {
+            dt_s,
+            tau_up_s: airframe.time_constant_up_s,
+            tau_down_s: airframe.time_constant_down_s,
+            up: factor(airframe.time_constant_up_s),
+            down: factor(airframe.time_constant_down_s),
+        }
     }
-    let alpha = (-dt_s / tau_s).exp();
-    alpha * speed_radps + (1.0 - alpha) * cmd_radps
+
+    /// Whether this is the lag over steps of `dt_s` with the airframe's time
+    /// constants (the same numbers to the bit).
+    pub(crate) fn is_for(&self, dt_s: f64, airframe: &IrisAirframe) -> bool {
+        self.dt_s.to_bits() == dt_s.to_bits()
+            && self.tau_up_s.to_bits() == airframe.time_constant_up_s.to_bits()
+            && self.tau_down_s.to_bits() == airframe.time_constant_down_s.to_bits()
+    }
+
+    /// The rotor speed after one step from `speed_radps` toward `cmd_radps`, rad/s.
+    pub(crate) fn step(&self, speed_radps: f64, cmd_radps: f64) -> f64 {
+        let alpha = if cmd_radps > speed_radps {
+            self.up
+        } else {
+            self.down
+        };
+        match alpha {
+            Some(alpha) => alpha * speed_radps + (1.0 - alpha) * cmd_radps,
+            None => cmd_radps,
+        }
+    }
+}
+
+/// What the rotors' wrenches share in one step: the body's attitude
+/// (`world_from_body`), its rotor axis in the world (the body's z), its
+/// centre-of-mass velocity and the wind (world ENU, m/s), its body rate
+/// (body FLU, rad/s).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BodyInAir {
+    pub world_from_body: DQuat,
+    pub axis_world: DVec3,
+    pub vel_mps: DVec3,
+    pub omega_body_radps: DVec3,
+    pub wind_mps: DVec3,
+}
+
+impl BodyInAir {
+    /// The body with attitude `world_from_body` moving at `vel_mps` and
+    /// turning at `omega_body_radps` in the wind `wind_mps`.
+    pub(crate) fn new(
+        world_from_body: DQuat,
+        vel_mps: DVec3,
+        omega_body_radps: DVec3,
+        wind_mps: DVec3,
+    ) -> BodyInAir {
+        BodyInAir {
+            world_from_body,
+            axis_world: world_from_body * DVec3::Z,
+            vel_mps,
+            omega_body_radps,
+            wind_mps,
+        }
+    }
 }
 
 /// Force (world ENU, N) and torque about the centre of mass (body FLU, N m) of all rotors.
@@ -34,22 +95,18 @@ pub(crate) struct RotorWrench {
     pub torque_body_nm: DVec3,
 }
 
-/// The wrench of one rotor spinning at `speed_radps` on a body with attitude
-/// `world_from_body`, centre-of-mass velocity `vel_mps` and body rate `omega_body_radps`,
-/// in the wind `wind_mps` (all velocities world ENU).
+/// The wrench of one rotor spinning at `speed_radps` on the body `body`.
 pub(crate) fn rotor_wrench(
     rotor: &RotorSpec,
     speed_radps: f64,
-    world_from_body: DQuat,
-    vel_mps: DVec3,
-    omega_body_radps: DVec3,
-    wind_mps: DVec3,
+    body: &BodyInAir,
     airframe: &IrisAirframe,
 ) -> RotorWrench {
-    let axis_world = world_from_body * DVec3::Z;
+    let world_from_body = body.world_from_body;
+    let axis_world = body.axis_world;
     // Velocity of the rotor link (Gazebo uses the link's world velocity), minus the wind.
-    let rotor_vel = vel_mps + world_from_body * omega_body_radps.cross(rotor.pos_body_m);
-    let air_vel = rotor_vel - wind_mps;
+    let rotor_vel = body.vel_mps + world_from_body * body.omega_body_radps.cross(rotor.pos_body_m);
+    let air_vel = rotor_vel - body.wind_mps;
     let v_axial = air_vel.dot(axis_world);
     let v_perp = air_vel - axis_world * v_axial;
 
@@ -89,10 +146,7 @@ mod tests {
             let r = rotor_wrench(
                 rotor,
                 w,
-                DQuat::IDENTITY,
-                DVec3::ZERO,
-                DVec3::ZERO,
-                DVec3::ZERO,
+                &BodyInAir::new(DQuat::IDENTITY, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO),
                 &af,
             );
             total.force_world_n += r.force_world_n;
@@ -115,10 +169,12 @@ mod tests {
         let r = rotor_wrench(
             &rotor,
             800.0,
-            DQuat::IDENTITY,
-            DVec3::new(0.0, 0.0, 5.0),
-            DVec3::ZERO,
-            DVec3::ZERO,
+            &BodyInAir::new(
+                DQuat::IDENTITY,
+                DVec3::new(0.0, 0.0, 5.0),
+                DVec3::ZERO,
+                DVec3::ZERO,
+            ),
             &af,
         );
         assert!((r.force_world_n.z - 5.84e-6 * 640000.0 * 0.8).abs() < 1e-9);
@@ -126,10 +182,12 @@ mod tests {
         let r = rotor_wrench(
             &rotor,
             800.0,
-            DQuat::IDENTITY,
-            DVec3::ZERO,
-            DVec3::ZERO,
-            DVec3::new(-10.0, 0.0, 0.0),
+            &BodyInAir::new(
+                DQuat::IDENTITY,
+                DVec3::ZERO,
+                DVec3::ZERO,
+                DVec3::new(-10.0, 0.0, 0.0),
+            ),
             &af,
         );
         assert!((r.force_world_n.x + 800.0 * 8.06428e-5 * 10.0).abs() < 1e-9);
@@ -142,9 +200,9 @@ mod tests {
     #[test]
     fn lag_uses_the_up_and_down_time_constants() {
         let af = IrisAirframe::default();
-        let up = lag_rotor_speed(0.0, 1000.0, 0.0125, &af);
+        let up = RotorLag::new(0.0125, &af).step(0.0, 1000.0);
         assert!((up - 1000.0 * (1.0 - (-1.0f64).exp())).abs() < 1e-9);
-        let down = lag_rotor_speed(1000.0, 0.0, 0.025, &af);
+        let down = RotorLag::new(0.025, &af).step(1000.0, 0.0);
         assert!((down - 1000.0 * (-1.0f64).exp()).abs() < 1e-9);
     }
 }
