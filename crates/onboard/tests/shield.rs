@@ -1,7 +1,7 @@
 //! The braking guarantee (`pilot::Shield`) on hand-made point sets: it lets
 //! through what can stop, limits what cannot, keeps a canyon's speed, bounds
 //! the speed by the sensor's range, backs away when nothing is safe, dodges a
-//! mover across its path, and is off when disabled.
+//! mover across its path (on one side, held), and is off when disabled.
 
 use escapefield_onboard::perception::{ObstacleShape, SurfacePoint, TrackedObstacle};
 use escapefield_onboard::pilot::{Shield, ShieldAction, ShieldConfig};
@@ -136,6 +136,70 @@ fn a_mover_closing_head_on_is_dodged_across_its_path() {
         across >= 2.0 && across > out.x.abs(),
         "dodges sideways: {out}"
     );
+}
+
+/// A small mover on the drone's line, `(y0, y1)` across it, at `x_m`,
+/// closing head-on at `speed_mps`.
+fn head_on_mover(x_m: f64, (y0, y1): (f64, f64), speed_mps: f64) -> TrackedObstacle {
+    let mut m = wall_across(9, x_m, y0, y1);
+    m.vel_mps = DVec3::new(-speed_mps, 0.0, 0.0);
+    m
+}
+
+#[test]
+fn a_head_on_mover_too_near_to_stop_for_is_dodged_at_speed_on_one_side_held_from_step_to_step() {
+    let mut s = shield();
+    let limits = VehicleLimits::default();
+    let v = DVec3::new(20.0, 0.0, 0.0);
+    // Its centre a little to the left (+y): the dodge goes right (-y),
+    // keeping the speed along the mover's line (the acceleration goes into
+    // the dodge, not into braking).
+    let (out, action) = s.apply(
+        v,
+        at_10m(),
+        v,
+        &[head_on_mover(25.0, (-0.2, 0.6), 8.0)],
+        &limits,
+        DT_S,
+    );
+    assert_eq!(action, ShieldAction::CannotStop);
+    assert!(out.y < -7.0 && out.x > 15.0, "dodges right at speed: {out}");
+    // The next step its centre is a little to the right: the side holds.
+    let p = at_10m() + v * DT_S;
+    let (out, _) = s.apply(
+        v,
+        p,
+        v,
+        &[head_on_mover(23.6, (-0.6, 0.2), 8.0)],
+        &limits,
+        DT_S,
+    );
+    assert!(out.y < -7.0, "the side holds: {out}");
+    // Then its velocity estimate is gone for a scan: the dodge goes on.
+    let p = p + v * DT_S;
+    let (out, _) = s.apply(
+        v,
+        p,
+        v,
+        &[head_on_mover(22.2, (-0.6, 0.2), 0.0)],
+        &limits,
+        DT_S,
+    );
+    assert!(
+        out.y < -7.0,
+        "the dodge goes on through a still-looking step: {out}"
+    );
+    // A fresh guarantee facing the same still points backs away from them.
+    let mut fresh = shield();
+    let (out, _) = fresh.apply(
+        v,
+        p,
+        v,
+        &[head_on_mover(22.2, (-0.6, 0.2), 0.0)],
+        &limits,
+        DT_S,
+    );
+    assert!(out.x < 0.0 && out.y.abs() < 1.0, "backs away: {out}");
 }
 
 #[test]

@@ -86,6 +86,12 @@ const TURN_SPEED_SHARES: [f64; 3] = [1.0, 0.7, 0.4];
 const MOVER_HORIZON_S: f64 = 8.0;
 /// ... and no farther than this, m.
 const MOVER_REACH_MAX_M: f64 = 100.0;
+/// A dodge out of a mover's way keeps the last step's side while its
+/// direction stays within this of the last one's (cosine of 45 deg).
+const DODGE_KEEP_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
+/// A dodge goes on this long while its mover's point looks still (a small
+/// cluster's velocity estimate comes and goes from scan to scan), s.
+const DODGE_HOLD_S: f64 = 0.5;
 /// A drone already inside the margin may keep its distance to within this, m
 /// (sliding along a surface it is too near to).
 const INSIDE_TOLERANCE_M: f64 = 0.05;
@@ -296,6 +302,9 @@ pub struct Shield {
     /// the next step, so that a brake begun round a face goes on round it
     /// whatever the planner asks next.
     kept_side_mps: Option<DVec3>,
+    /// The dodge out of a mover's way sent the last step, if one was: the
+    /// next dodge keeps its side.
+    kept_dodge: Option<Dodge>,
     /// Surface points near enough to matter this step (scratch).
     near: Vec<Near>,
     /// The exact shapes (the oracle) this step and their velocities (scratch).
@@ -309,6 +318,32 @@ struct Near {
     vel_mps: DVec3,
     /// Its distance from the drone now, m.
     now_m: f64,
+    /// Its obstacle: the index in the step's obstacle list.
+    owner: usize,
+}
+
+/// A dodge out of a mover's way: its horizontal direction (unit) and how
+/// long it has gone on with no mover seen, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dodge {
+    dir: glam::DVec2,
+    held_s: f64,
+}
+
+/// The surface point a stopping path comes nearest to, and its obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Worst {
+    pos_m: DVec3,
+    vel_mps: DVec3,
+    owner: Owner,
+}
+
+/// The obstacle of a surface point: perceived points (the index in the
+/// step's obstacle list) or an exact shape (its centre, m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Owner {
+    Points(usize),
+    Exact(DVec3),
 }
 
 /// The most corners a stopping path has: the start, the reaction, the
@@ -402,6 +437,7 @@ impl Shield {
             rest_far_m: 0.0,
             range_speed_mps: f64::INFINITY,
             kept_side_mps: None,
+            kept_dodge: None,
             near: Vec::new(),
             exact: Vec::new(),
         }
@@ -444,6 +480,7 @@ impl Shield {
             .cfg
             .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
         let kept = self.kept_side_mps.take();
+        let mut dodge = None;
         let reach_m = self.reach_m(u) + self.keep_m + self.margin_m;
         self.collect(obstacles, reach_m);
 
@@ -451,13 +488,14 @@ impl Shield {
             // Inside the margin already: rest would only hold the drone
             // there, and a velocity loop at rest drifts. Out, at the planner's
             // setpoint if it leaves fast enough, else straight away.
-            let away = self.back_off();
+            let (away, away_dodge) = self.back_off();
             let leaving = away
                 .try_normalize()
                 .is_some_and(|d| u.dot(d) >= INSIDE_LEAVE_MPS);
             if leaving && self.safe(u) {
                 (u, ShieldAction::Passed)
             } else {
+                dodge = away_dodge;
                 (away, ShieldAction::Limited)
             }
         } else if self.safe(u) {
@@ -477,10 +515,15 @@ impl Shield {
                     None if self.safe_with(DVec3::ZERO, 0.0) => {
                         (DVec3::ZERO, ShieldAction::Limited)
                     }
-                    None => (self.back_off(), ShieldAction::CannotStop),
+                    None => {
+                        let (away, away_dodge) = self.back_off();
+                        dodge = away_dodge;
+                        (away, ShieldAction::CannotStop)
+                    }
                 },
             }
         };
+        self.kept_dodge = dodge;
         (out, action)
     }
 
@@ -493,13 +536,13 @@ impl Shield {
                 .any(|(g, _)| g.distance(self.p0) < self.keep_m)
     }
 
-    /// The surface point (and its obstacle's velocity) that the stopping
-    /// path `s` comes nearest to relative to the margin kept from it; for an
-    /// exact shape its point nearest the drone. `None` with nothing perceived.
-    fn worst_point(&self, s: &StopPath) -> Option<(DVec3, DVec3)> {
+    /// The surface point that the stopping path `s` comes nearest to
+    /// relative to the margin kept from it (for an exact shape its point
+    /// nearest the drone), with its obstacle. `None` with nothing perceived.
+    fn worst_point(&self, s: &StopPath) -> Option<Worst> {
         let points = self.near.iter().map(|n| {
             let excess = s.distance_m(n.pos_m, n.vel_mps) - self.keep_from(n.now_m);
-            (excess, n.pos_m, n.vel_mps)
+            (excess, n.pos_m, n.vel_mps, Owner::Points(n.owner))
         });
         let exact = self.exact.iter().map(|(g, vel)| {
             let end = s.end() - *vel * s.last().1;
@@ -507,12 +550,33 @@ impl Shield {
                 g.distance(end) - self.keep_m,
                 g.nearest_point(self.p0),
                 *vel,
+                Owner::Exact(g.center()),
             )
         });
         points
             .chain(exact)
             .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|(_, q, vel)| (q, vel))
+            .map(|(_, pos_m, vel_mps, owner)| Worst {
+                pos_m,
+                vel_mps,
+                owner,
+            })
+    }
+
+    /// The centre of `owner`: the mean of its points near enough to matter,
+    /// or an exact shape's centre, m.
+    fn centre_m(&self, owner: Owner) -> DVec3 {
+        match owner {
+            Owner::Points(owner) => {
+                let (sum, count) = self
+                    .near
+                    .iter()
+                    .filter(|n| n.owner == owner)
+                    .fold((DVec3::ZERO, 0usize), |(sum, k), n| (sum + n.pos_m, k + 1));
+                sum / count.max(1) as f64
+            }
+            Owner::Exact(centre_m) => centre_m,
+        }
     }
 
     /// The hardest brake: away from the surface point the stopping path of
@@ -520,29 +584,53 @@ impl Shield {
     /// that the autopilot's velocity loop brakes at its limit instead of
     /// easing into the surface; for a mover's point, across its relative
     /// velocity at the fastest dodge speed (stopping does not keep clear of
-    /// a mover); straight rest when there is no such point.
-    fn back_off(&self) -> DVec3 {
+    /// a mover), on the side of the mover's centre the drone is on, or, while
+    /// the dodge's direction stays near the last step's, on the last step's
+    /// side (a head-on mover's centre is nearly on the drone's line, and the
+    /// side must not flip from step to step), and for up to [`DODGE_HOLD_S`]
+    /// through points that look still; straight rest when there is no such
+    /// point. Also the dodge, if it is one.
+    fn back_off(&self) -> (DVec3, Option<Dodge>) {
         let (p0, v0) = (self.p0, self.v0);
-        let worst = self.worst_point(&self.path(DVec3::ZERO));
-        let Some((q, vel)) = worst else {
-            return DVec3::ZERO;
+        let dodge_mps = DODGE_SPEEDS_MPS[DODGE_SPEEDS_MPS.len() - 1];
+        let Some(worst) = self.worst_point(&self.path(DVec3::ZERO)) else {
+            return (DVec3::ZERO, None);
         };
+        let (q, vel) = (worst.pos_m, worst.vel_mps);
         if vel.truncate().length() > MOVER_MIN_SPEED_MPS {
-            // A mover: out of its way, across its relative velocity, on the
-            // side the drone already is.
+            let centre = self.centre_m(worst.owner);
             let rel = (vel - v0).truncate();
             let across = rel.perp().normalize_or_zero();
-            let side = if (p0 - q).truncate().dot(across) >= 0.0 {
-                1.0
-            } else {
-                -1.0
+            let kept = self
+                .kept_dodge
+                .map(|last| last.dir.dot(across))
+                .filter(|c| c.abs() >= DODGE_KEEP_COS);
+            let side = match kept {
+                Some(c) => c.signum(),
+                None if (p0 - centre).truncate().dot(across) >= 0.0 => 1.0,
+                None => -1.0,
             };
-            let d = across * side * DODGE_SPEEDS_MPS[DODGE_SPEEDS_MPS.len() - 1];
-            return DVec3::new(d.x, d.y, 0.0);
+            let dir = across * side;
+            // The velocity along the relative velocity is kept: the
+            // autopilot's acceleration goes into the dodge, not into braking.
+            let along = rel.normalize_or_zero();
+            let d = dir * dodge_mps + along * v0.truncate().dot(along);
+            let dodge = (dir != glam::DVec2::ZERO).then_some(Dodge { dir, held_s: 0.0 });
+            return (DVec3::new(d.x, d.y, 0.0), dodge);
         }
-        (p0 - q)
+        // The point looks still: a dodge under way goes on for a while (its
+        // mover's velocity estimate may be gone for a scan).
+        if let Some(last) = self.kept_dodge {
+            let held_s = last.held_s + self.dt_s;
+            if held_s <= DODGE_HOLD_S {
+                let d = last.dir * dodge_mps;
+                return (DVec3::new(d.x, d.y, 0.0), Some(Dodge { held_s, ..last }));
+            }
+        }
+        let away = (p0 - q)
             .try_normalize()
-            .map_or(DVec3::ZERO, |away| away * BACK_OFF_MPS)
+            .map_or(DVec3::ZERO, |away| away * BACK_OFF_MPS);
+        (away, None)
     }
 
     /// The side-steps tried as side-keeping stops, in order: what `u` asks
@@ -629,7 +717,7 @@ impl Shield {
     /// `u` without its component toward the surface point its stopping path
     /// comes nearest to (relative to the margin), if it has one.
     fn slide_direction(&self, u: DVec3) -> Option<DVec3> {
-        let (q, _) = self.worst_point(&self.path(u))?;
+        let q = self.worst_point(&self.path(u))?.pos_m;
         let n = (q - self.p0).try_normalize()?;
         let toward = u.dot(n);
         (toward > 0.0).then(|| u - n * toward)
@@ -771,7 +859,7 @@ impl Shield {
         let p0 = self.p0;
         self.near.clear();
         self.exact.clear();
-        for o in obstacles {
+        for (owner, o) in obstacles.iter().enumerate() {
             let vel = finite_vec(o.vel_mps);
             let pts = match &o.shape {
                 ObstacleShape::Points(pts) => pts,
@@ -790,6 +878,7 @@ impl Shield {
                         pos_m: q.pos_m,
                         vel_mps: vel,
                         now_m: d2.sqrt(),
+                        owner,
                     });
                 }
             }
