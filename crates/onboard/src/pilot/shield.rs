@@ -92,6 +92,10 @@ const DODGE_KEEP_COS: f64 = std::f64::consts::FRAC_1_SQRT_2;
 /// A dodge goes on this long while its mover's point looks still (a small
 /// cluster's velocity estimate comes and goes from scan to scan), s.
 const DODGE_HOLD_S: f64 = 0.5;
+/// A point is left unmeasured against a stopping path's segments only when
+/// its distance from the path's bounds exceeds the margin by this (far more
+/// than the rounding of either distance), m.
+const BOUNDS_SLACK_M: f64 = 1e-6;
 /// A drone already inside the margin may keep its distance to within this, m
 /// (sliding along a surface it is too near to).
 const INSIDE_TOLERANCE_M: f64 = 0.05;
@@ -402,6 +406,14 @@ impl StopPath {
             .iter()
             .map(|(p, _)| (p.truncate() - p0).length())
             .fold(0.0, f64::max)
+    }
+
+    /// The bounds of its corners (and so of the whole path), m.
+    fn bounds_m(&self) -> (DVec3, DVec3) {
+        self.used().iter().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), (p, _)| (lo.min(*p), hi.max(*p)),
+        )
     }
 
     /// Its length, m.
@@ -927,11 +939,21 @@ impl Shield {
                 return false;
             }
         }
-        if self
-            .near
-            .iter()
-            .any(|n| s.distance_m(n.pos_m, n.vel_mps) < self.keep_from(n.now_m))
-        {
+        // A still point farther than the margin from the path's bounds is
+        // farther from the path itself: only the points near the bounds are
+        // measured against its segments (the same answer, for a fraction of
+        // the work when a large face is in view).
+        let (lo, hi) = s.bounds_m();
+        if self.near.iter().any(|n| {
+            let keep = self.keep_from(n.now_m);
+            if n.vel_mps == DVec3::ZERO {
+                let gap_m = (lo - n.pos_m).max(n.pos_m - hi).max(DVec3::ZERO).length();
+                if gap_m >= keep + BOUNDS_SLACK_M {
+                    return false;
+                }
+            }
+            s.distance_m(n.pos_m, n.vel_mps) < keep
+        }) {
             return false;
         }
         for (g, vel) in &self.exact {
