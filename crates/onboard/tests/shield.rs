@@ -202,6 +202,63 @@ fn a_head_on_mover_too_near_to_stop_for_is_dodged_at_speed_on_one_side_held_from
     assert!(out.x < 0.0 && out.y.abs() < 1.0, "backs away: {out}");
 }
 
+/// A wall across the x axis at `x_m`, 60 m wide, its points every 0.5 m
+/// from the ground up to `top_m`; with `top_cut`, the scan's top ring ended
+/// there (a cut point 1.5 m above each column: the wall may go on up).
+fn low_wall(x_m: f64, top_m: f64, top_cut: bool) -> TrackedObstacle {
+    let mut pts = Vec::new();
+    for i in 0..=120 {
+        let y = -30.0 + 0.5 * i as f64;
+        let mut z = 0.0;
+        while z <= top_m + 1e-9 {
+            pts.push(SurfacePoint {
+                pos_m: DVec3::new(x_m, y, z),
+                cut: false,
+            });
+            z += 0.5;
+        }
+        if top_cut {
+            pts.push(SurfacePoint {
+                pos_m: DVec3::new(x_m, y, top_m + 1.5),
+                cut: true,
+            });
+        }
+    }
+    TrackedObstacle {
+        id: 3,
+        t_s: 0.0,
+        shape: ObstacleShape::Points(pts),
+        vel_mps: DVec3::ZERO,
+    }
+}
+
+#[test]
+fn too_fast_to_stop_for_a_low_wall_it_brakes_keeping_the_planners_climb_only_where_the_top_is_seen()
+{
+    let limits = VehicleLimits::default();
+    let v = DVec3::new(15.0, 0.0, 0.0);
+    // The planner escapes over: slowing, climbing.
+    let u = DVec3::new(15.0, 0.0, 1.0);
+    let (out, action) = shield().apply(
+        u,
+        at_10m(),
+        v,
+        &[low_wall(12.0, 9.8, false)],
+        &limits,
+        DT_S,
+    );
+    assert_eq!(action, ShieldAction::Limited);
+    assert!(out.z >= 1.0 && out.x < 15.0, "brakes, climbing: {out}");
+    // The same wall seen only up to the top ring: the climb is not kept.
+    let (out, action) =
+        shield().apply(u, at_10m(), v, &[low_wall(12.0, 9.8, true)], &limits, DT_S);
+    assert_ne!(action, ShieldAction::Passed);
+    assert!(
+        out.z < 0.5,
+        "no climb into what was not seen: {out} ({action:?})"
+    );
+}
+
 #[test]
 fn it_is_off_by_default() {
     assert!(!ShieldConfig::default().enabled);

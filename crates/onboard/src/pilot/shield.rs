@@ -32,11 +32,14 @@
 //! the side-step asks across its velocity, as the autopilot's velocity loop
 //! does, until its speed along the old way is gone, then rests): what the
 //! planner asks across the velocity, the side-step kept from the last step,
-//! and the planner's side at 2, 5 and 8 m/s. Then rest. When even rest fails
-//! (the vehicle is already too fast or too near), the setpoint is 2 m/s away
-//! from the nearest threat, the hardest brake the autopilot's velocity loop
-//! flies (across a mover's relative velocity at 8 m/s instead), and the
-//! action says so. A drone already inside the margin is sent out the same
+//! and the planner's side at 2, 5 and 8 m/s; then, when the planner climbs,
+//! its climb kept while braking (at its rate and at the vehicle's fastest),
+//! only where the space above is seen (each cut point stands for a column up
+//! from it). Then rest. When even rest fails (the vehicle is already too
+//! fast or too near), the setpoint is 2 m/s away from the nearest threat, the
+//! hardest brake the autopilot's velocity loop flies (for a mover a dodge:
+//! 8 m/s across its relative velocity, the speed along it kept, the side held
+//! from step to step), and the action says so. A drone already inside the margin is sent out the same
 //! way unless the planner's setpoint leaves at 0.5 m/s or more (at rest it
 //! would drift).
 
@@ -96,6 +99,9 @@ const DODGE_HOLD_S: f64 = 0.5;
 /// its distance from the path's bounds exceeds the margin by this (far more
 /// than the rounding of either distance), m.
 const BOUNDS_SLACK_M: f64 = 1e-6;
+/// The planner's climb counts from this on (one the guarantee may keep
+/// while braking, where the space above is seen), m/s.
+const CLIMB_MIN_MPS: f64 = 0.5;
 /// A drone already inside the margin may keep its distance to within this, m
 /// (sliding along a surface it is too near to).
 const INSIDE_TOLERANCE_M: f64 = 0.05;
@@ -313,6 +319,12 @@ pub struct Shield {
     near: Vec<Near>,
     /// The exact shapes (the oracle) this step and their velocities (scratch).
     exact: Vec<(Geometry, DVec3)>,
+    /// Cut points near enough to matter this step (scratch), m.
+    cut_near: Vec<DVec3>,
+    /// The vehicle's fastest climb, m/s, and the altitude band's top, m
+    /// (set each step).
+    climb_max_mps: f64,
+    top_m: f64,
 }
 
 /// A surface point near the stopping paths, with its obstacle's velocity.
@@ -452,6 +464,9 @@ impl Shield {
             kept_dodge: None,
             near: Vec::new(),
             exact: Vec::new(),
+            cut_near: Vec::new(),
+            climb_max_mps: 0.0,
+            top_m: f64::INFINITY,
         }
     }
 
@@ -488,6 +503,8 @@ impl Shield {
         self.margin_m = PLAN_MARGIN_S * vel.length();
         (self.p0, self.v0) = (pos_m, vel);
         self.rest_far_m = self.path(DVec3::ZERO).horizontal_reach_m();
+        self.climb_max_mps = finite_or(limits.climb_speed_mps, 0.0).max(0.0);
+        self.top_m = finite_or(limits.max_altitude_m, f64::INFINITY);
         self.range_speed_mps = self
             .cfg
             .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
@@ -788,6 +805,12 @@ impl Shield {
     /// speed along that way is gone, then rest. `extra_m` lengthens the last
     /// braking (the model's error).
     fn path_keeping_side(&self, u: DVec3, extra_m: f64) -> StopPath {
+        self.path_keeping(u, extra_m, false)
+    }
+
+    /// [`Self::path_keeping_side`], also keeping `u`'s climb while it brakes
+    /// when `climb` (the vertical speed flown toward `u.z`).
+    fn path_keeping(&self, u: DVec3, extra_m: f64, climb: bool) -> StopPath {
         let (a, (pb, tb), v1) = self.first_period(u);
         let along = v1.truncate().normalize_or_zero();
         let uh = u.truncate();
@@ -805,7 +828,8 @@ impl Shield {
         for i in 1..=steps_max {
             let vh = v.truncate();
             let dv_h = ((target_h - vh) * k).clamp_length_max(a_h) * KEEP_SIDE_STEP_S;
-            let dv_z = (-v.z).clamp(-dz_max, dz_max);
+            let target_z = if climb { u.z } else { 0.0 };
+            let dv_z = (target_z - v.z).clamp(-dz_max, dz_max);
             let next = v + DVec3::new(dv_h.x, dv_h.y, dv_z);
             p += (v + next) * (0.5 * KEEP_SIDE_STEP_S);
             v = next;
@@ -848,21 +872,36 @@ impl Shield {
         obstacles: &[TrackedObstacle],
         collected_m: f64,
     ) -> Option<DVec3> {
-        let paths: Vec<(DVec3, StopPath)> = self
+        let mut paths: Vec<(DVec3, StopPath, bool)> = self
             .side_steps(u, kept)
-            .map(|c| (c, self.path_keeping_side(c, 0.0)))
+            .map(|c| (c, self.path_keeping_side(c, 0.0), false))
             .collect();
+        // A climb the planner asks for, kept while braking: only where the
+        // space above is seen (a cut point stands for a column up from it).
+        // Its climb, and the vehicle's fastest (the planner's escape over a
+        // face ramps its climb up), under the altitude band's top.
+        if u.z >= CLIMB_MIN_MPS {
+            let c = across_velocity(u, self.v0);
+            let faster = (self.climb_max_mps > c.z).then_some(self.climb_max_mps);
+            for climb_mps in std::iter::once(c.z).chain(faster) {
+                let c = DVec3::new(c.x, c.y, climb_mps);
+                let s = self.path_keeping(c, 0.0, true);
+                if s.used().iter().all(|(p, _)| p.z <= self.top_m) {
+                    paths.push((c, s, true));
+                }
+            }
+        }
         let reach_m = paths
             .iter()
-            .map(|(_, s)| s.length_m() + self.keep_m + self.margin_m)
+            .map(|(_, s, _)| s.length_m() + self.keep_m + self.margin_m)
             .fold(collected_m, f64::max);
         if reach_m > collected_m {
             self.collect(obstacles, reach_m);
         }
         paths
             .into_iter()
-            .find(|(c, s)| self.safe_path(s, *c))
-            .map(|(c, _)| c)
+            .find(|(c, s, climb)| self.safe_path(s, *c) && (!climb || self.clear_of_columns(s)))
+            .map(|(c, _, _)| c)
     }
 
     /// The surface points within `reach_m` of the drone (a mover's, within
@@ -870,6 +909,7 @@ impl Shield {
     fn collect(&mut self, obstacles: &[TrackedObstacle], reach_m: f64) {
         let p0 = self.p0;
         self.near.clear();
+        self.cut_near.clear();
         self.exact.clear();
         for (owner, o) in obstacles.iter().enumerate() {
             let vel = finite_vec(o.vel_mps);
@@ -882,7 +922,13 @@ impl Shield {
             };
             let r = reach_m + (vel.length() * MOVER_HORIZON_S).min(MOVER_REACH_MAX_M);
             let r2 = r * r;
-            // A cut point is where the sensor's coverage ends, not a surface.
+            // A cut point is where the sensor's coverage ends, not a surface
+            // (kept apart, for the climbs).
+            for q in pts.iter().filter(|q| q.cut) {
+                if q.pos_m.is_finite() && (q.pos_m - p0).length_squared() <= r2 {
+                    self.cut_near.push(q.pos_m);
+                }
+            }
             for q in pts.iter().filter(|q| !q.cut) {
                 let d2 = (q.pos_m - p0).length_squared();
                 if q.pos_m.is_finite() && d2 <= r2 {
@@ -914,6 +960,26 @@ impl Shield {
     /// [`Self::safe`] with the braking lengthened by `extra_m`.
     fn safe_with(&self, u: DVec3, extra_m: f64) -> bool {
         self.safe_path(&self.path_with(u, extra_m), u)
+    }
+
+    /// Whether the path `s` keeps the margin from the column up from each
+    /// cut point (above the field of view, or beyond where it was hidden, the
+    /// obstacle may go on up): no segment reaching within the margin of a
+    /// cut point's height comes horizontally within the margin of it.
+    fn clear_of_columns(&self, s: &StopPath) -> bool {
+        let keep = self.keep_m;
+        s.used().windows(2).all(|w| {
+            let (a, b) = (w[0].0, w[1].0);
+            let top_m = a.z.max(b.z);
+            self.cut_near.iter().all(|q| {
+                top_m < q.z - keep
+                    || seg_dist(
+                        q.truncate().extend(0.0),
+                        a.truncate().extend(0.0),
+                        b.truncate().extend(0.0),
+                    ) >= keep
+            })
+        })
     }
 
     /// Whether the stopping path `s` of the setpoint `u` keeps the margin
