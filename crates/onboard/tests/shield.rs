@@ -239,19 +239,12 @@ fn too_fast_to_stop_for_a_low_wall_it_brakes_keeping_the_planners_climb_only_whe
     let v = DVec3::new(15.0, 0.0, 0.0);
     // The planner escapes over: slowing, climbing.
     let u = DVec3::new(15.0, 0.0, 1.0);
-    let (out, action) = shield().apply(
-        u,
-        at_10m(),
-        v,
-        &[low_wall(12.0, 9.8, false)],
-        &limits,
-        DT_S,
-    );
+    let (out, action) =
+        shield().apply(u, at_10m(), v, &[low_wall(12.0, 9.8, false)], &limits, DT_S);
     assert_eq!(action, ShieldAction::Limited);
     assert!(out.z >= 1.0 && out.x < 15.0, "brakes, climbing: {out}");
     // The same wall seen only up to the top ring: the climb is not kept.
-    let (out, action) =
-        shield().apply(u, at_10m(), v, &[low_wall(12.0, 9.8, true)], &limits, DT_S);
+    let (out, action) = shield().apply(u, at_10m(), v, &[low_wall(12.0, 9.8, true)], &limits, DT_S);
     assert_ne!(action, ShieldAction::Passed);
     assert!(
         out.z < 0.5,

@@ -338,12 +338,23 @@ struct Near {
     owner: usize,
 }
 
-/// A dodge out of a mover's way: its horizontal direction (unit) and how
-/// long it has gone on with no mover seen, s.
+/// A dodge out of a mover's way: its horizontal direction (unit), the
+/// direction of the mover's relative velocity (unit, along which the
+/// drone's speed is kept) and how long it has gone on with no mover seen, s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Dodge {
     dir: glam::DVec2,
+    along: glam::DVec2,
     held_s: f64,
+}
+
+impl Dodge {
+    /// Its setpoint for a drone moving at `v0_mps`: `speed_mps` along `dir`,
+    /// the drone's speed along `along` kept, level, m/s.
+    fn setpoint_mps(&self, v0_mps: DVec3, speed_mps: f64) -> DVec3 {
+        let d = self.dir * speed_mps + self.along * v0_mps.truncate().dot(self.along);
+        DVec3::new(d.x, d.y, 0.0)
+    }
 }
 
 /// The surface point a stopping path comes nearest to, and its obstacle.
@@ -639,21 +650,23 @@ impl Shield {
                 None if (p0 - centre).truncate().dot(across) >= 0.0 => 1.0,
                 None => -1.0,
             };
-            let dir = across * side;
             // The velocity along the relative velocity is kept: the
             // autopilot's acceleration goes into the dodge, not into braking.
-            let along = rel.normalize_or_zero();
-            let d = dir * dodge_mps + along * v0.truncate().dot(along);
-            let dodge = (dir != glam::DVec2::ZERO).then_some(Dodge { dir, held_s: 0.0 });
-            return (DVec3::new(d.x, d.y, 0.0), dodge);
+            let dodge = Dodge {
+                dir: across * side,
+                along: rel.normalize_or_zero(),
+                held_s: 0.0,
+            };
+            let held = (dodge.dir != glam::DVec2::ZERO).then_some(dodge);
+            return (dodge.setpoint_mps(v0, dodge_mps), held);
         }
         // The point looks still: a dodge under way goes on for a while (its
         // mover's velocity estimate may be gone for a scan).
         if let Some(last) = self.kept_dodge {
             let held_s = last.held_s + self.dt_s;
             if held_s <= DODGE_HOLD_S {
-                let d = last.dir * dodge_mps;
-                return (DVec3::new(d.x, d.y, 0.0), Some(Dodge { held_s, ..last }));
+                let dodge = Dodge { held_s, ..last };
+                return (dodge.setpoint_mps(v0, dodge_mps), Some(dodge));
             }
         }
         let away = (p0 - q)
