@@ -71,13 +71,7 @@ fn bench(c: &mut Criterion) {
     // nearer and nearer, so that more and more of the scan's beams meet one
     // face (the name gives the beams with a return, of 11,160).
     for dist_m in [39.0, 30.0, 20.0, 10.0, 5.0, 2.5] {
-        let wall = [aligned_box(
-            DVec3::new(dist_m + 1.0, 0.0, 20.0),
-            DVec3::new(2.0, 200.0, 40.0),
-        )];
-        let drone = DVec3::new(0.0, 0.0, 10.0);
-        let s = scan::scan(&Pattern::DEFAULT, 0.0, drone, &wall);
-        let returns = s.beams.iter().filter(|b| b.range_m.is_finite()).count();
+        let (s, drone, returns) = scan::wall_ahead(dist_m);
         let mut p = Perception::new(PerceptionConfig::default());
         c.bench_function(
             &format!("update_scan/wall_{dist_m}m_{returns}_returns"),

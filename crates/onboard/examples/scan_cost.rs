@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use escapefield_onboard::perception::{Perception, PerceptionConfig};
 use glam::DVec3;
-use scan::{aligned_box, vehicle, Pattern};
+use scan::vehicle;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -41,13 +41,7 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let wall = [aligned_box(
-        DVec3::new(dist_m + 1.0, 0.0, 20.0),
-        DVec3::new(2.0, 200.0, 40.0),
-    )];
-    let drone = DVec3::new(0.0, 0.0, 10.0);
-    let s = scan::scan(&Pattern::DEFAULT, 0.0, drone, &wall);
-    let returns = s.beams.iter().filter(|b| b.range_m.is_finite()).count();
+    let (s, drone, returns) = scan::wall_ahead(dist_m);
     let mut p = Perception::new(PerceptionConfig::default());
     let start = Instant::now();
     for _ in 0..count {

@@ -148,3 +148,17 @@ pub fn degrade(mut scan: LidarScan, noise: &mut Noise, std_m: f64, dropout: f64)
     }
     scan
 }
+
+/// The scan (default pattern, at t = 0) of a wall 200 m wide and 40 m tall,
+/// square to the x axis, `dist_m` ahead of the drone at (0, 0, 10), with the
+/// drone's position (m) and the scan's beams with a return (the ground's too).
+pub fn wall_ahead(dist_m: f64) -> (LidarScan, DVec3, usize) {
+    let wall = [aligned_box(
+        DVec3::new(dist_m + 1.0, 0.0, 20.0),
+        DVec3::new(2.0, 200.0, 40.0),
+    )];
+    let drone = DVec3::new(0.0, 0.0, 10.0);
+    let s = scan(&Pattern::DEFAULT, 0.0, drone, &wall);
+    let returns = s.beams.iter().filter(|b| b.range_m.is_finite()).count();
+    (s, drone, returns)
+}
