@@ -39,9 +39,9 @@
 //! fast or too near), the setpoint is 2 m/s away from the nearest threat, the
 //! hardest brake the autopilot's velocity loop flies (for a mover a dodge:
 //! 8 m/s across its relative velocity, the speed along it kept, the side held
-//! from step to step), and the action says so. A drone already inside the margin is sent out the same
-//! way unless the planner's setpoint leaves at 0.5 m/s or more (at rest it
-//! would drift).
+//! from step to step), and the action says so. A drone already inside the
+//! margin is sent out the same way unless the planner's setpoint leaves at
+//! 0.5 m/s or more (at rest it would drift).
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -321,10 +321,6 @@ pub struct Shield {
     exact: Vec<(Geometry, DVec3)>,
     /// Cut points near enough to matter this step (scratch), m.
     cut_near: Vec<DVec3>,
-    /// The vehicle's fastest climb, m/s, and the altitude band's top, m
-    /// (set each step).
-    climb_max_mps: f64,
-    top_m: f64,
 }
 
 /// A surface point near the stopping paths, with its obstacle's velocity.
@@ -476,8 +472,6 @@ impl Shield {
             near: Vec::new(),
             exact: Vec::new(),
             cut_near: Vec::new(),
-            climb_max_mps: 0.0,
-            top_m: f64::INFINITY,
         }
     }
 
@@ -514,8 +508,6 @@ impl Shield {
         self.margin_m = PLAN_MARGIN_S * vel.length();
         (self.p0, self.v0) = (pos_m, vel);
         self.rest_far_m = self.path(DVec3::ZERO).horizontal_reach_m();
-        self.climb_max_mps = finite_or(limits.climb_speed_mps, 0.0).max(0.0);
-        self.top_m = finite_or(limits.max_altitude_m, f64::INFINITY);
         self.range_speed_mps = self
             .cfg
             .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
@@ -547,7 +539,7 @@ impl Shield {
                 // brake, keeping what the planner asks across the velocity
                 // (a side-step goes on while the vehicle slows), or the
                 // side-step kept from the last step, if that is safe.
-                None => match self.first_safe_side_step(u, kept, obstacles, reach_m) {
+                None => match self.first_safe_side_step(u, kept, obstacles, limits, reach_m) {
                     Some(c) => {
                         self.kept_side_mps = Some(c);
                         (c, ShieldAction::Limited)
@@ -831,6 +823,7 @@ impl Shield {
         let a_h = self.cfg.brake_decel_mps2();
         let k = self.cfg.gain_per_s();
         let dz_max = VERTICAL_ACCEL_MPS2 * KEEP_SIDE_STEP_S;
+        let target_z = if climb { u.z } else { 0.0 };
         let steps_max = (KEEP_SIDE_MAX_S / KEEP_SIDE_STEP_S) as usize;
         let expected = (self.cfg.stop_time_s(v1.truncate().length()) / KEEP_SIDE_STEP_S).ceil();
         let every = ((expected / KEEP_SIDE_CORNERS as f64).ceil() as usize).max(1);
@@ -841,7 +834,6 @@ impl Shield {
         for i in 1..=steps_max {
             let vh = v.truncate();
             let dv_h = ((target_h - vh) * k).clamp_length_max(a_h) * KEEP_SIDE_STEP_S;
-            let target_z = if climb { u.z } else { 0.0 };
             let dv_z = (target_z - v.z).clamp(-dz_max, dz_max);
             let next = v + DVec3::new(dv_h.x, dv_h.y, dv_z);
             p += (v + next) * (0.5 * KEEP_SIDE_STEP_S);
@@ -883,6 +875,7 @@ impl Shield {
         u: DVec3,
         kept: Option<DVec3>,
         obstacles: &[TrackedObstacle],
+        limits: &VehicleLimits,
         collected_m: f64,
     ) -> Option<DVec3> {
         let mut paths: Vec<(DVec3, StopPath, bool)> = self
@@ -895,11 +888,13 @@ impl Shield {
         // face ramps its climb up), under the altitude band's top.
         if u.z >= CLIMB_MIN_MPS {
             let c = across_velocity(u, self.v0);
-            let faster = (self.climb_max_mps > c.z).then_some(self.climb_max_mps);
+            let climb_max_mps = finite_or(limits.climb_speed_mps, 0.0).max(0.0);
+            let top_m = finite_or(limits.max_altitude_m, f64::INFINITY);
+            let faster = (climb_max_mps > c.z).then_some(climb_max_mps);
             for climb_mps in std::iter::once(c.z).chain(faster) {
                 let c = DVec3::new(c.x, c.y, climb_mps);
                 let s = self.path_keeping(c, 0.0, true);
-                if s.used().iter().all(|(p, _)| p.z <= self.top_m) {
+                if s.used().iter().all(|(p, _)| p.z <= top_m) {
                     paths.push((c, s, true));
                 }
             }
@@ -935,16 +930,16 @@ impl Shield {
             };
             let r = reach_m + (vel.length() * MOVER_HORIZON_S).min(MOVER_REACH_MAX_M);
             let r2 = r * r;
-            // A cut point is where the sensor's coverage ends, not a surface
-            // (kept apart, for the climbs).
-            for q in pts.iter().filter(|q| q.cut) {
-                if q.pos_m.is_finite() && (q.pos_m - p0).length_squared() <= r2 {
-                    self.cut_near.push(q.pos_m);
-                }
-            }
-            for q in pts.iter().filter(|q| !q.cut) {
+            for q in pts {
                 let d2 = (q.pos_m - p0).length_squared();
-                if q.pos_m.is_finite() && d2 <= r2 {
+                if !(q.pos_m.is_finite() && d2 <= r2) {
+                    continue;
+                }
+                if q.cut {
+                    // Where the sensor's coverage ends, not a surface (kept
+                    // apart, for the climbs).
+                    self.cut_near.push(q.pos_m);
+                } else {
                     self.near.push(Near {
                         pos_m: q.pos_m,
                         vel_mps: vel,

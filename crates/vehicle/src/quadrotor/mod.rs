@@ -287,7 +287,7 @@ impl Quadrotor {
         }
         let air = b.vel_mps - wind_mps;
         force -= air * (air.length() * af.body_drag_coefficient_n_per_mps2);
-        if !self.rotor_lag.is_for(dt_s, af) {
+        if !self.rotor_lag.is_for(dt_s) {
             self.rotor_lag = rotor::RotorLag::new(dt_s, af);
         }
         for (w, cmd) in self.rotor_speed_radps.iter_mut().zip(self.rotor_cmd_radps) {

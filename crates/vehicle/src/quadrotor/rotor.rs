@@ -13,8 +13,6 @@ use glam::{DQuat, DVec3};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct RotorLag {
     dt_s: f64,
-    tau_up_s: f64,
-    tau_down_s: f64,
     up: Option<f64>,
     down: Option<f64>,
 }
@@ -25,19 +23,15 @@ impl RotorLag {
         let factor = |tau_s: f64| (tau_s > 0.0).then(|| (-dt_s / tau_s).exp());
         RotorLag {
             dt_s,
-            tau_up_s: airframe.time_constant_up_s,
-            tau_down_s: airframe.time_constant_down_s,
             up: factor(airframe.time_constant_up_s),
             down: factor(airframe.time_constant_down_s),
         }
     }
 
-    /// Whether this is the lag over steps of `dt_s` with the airframe's time
-    /// constants (the same numbers to the bit).
-    pub(crate) fn is_for(&self, dt_s: f64, airframe: &IrisAirframe) -> bool {
+    /// Whether this is the lag over steps of `dt_s` (the same number to the
+    /// bit; a quadrotor's airframe does not change).
+    pub(crate) fn is_for(&self, dt_s: f64) -> bool {
         self.dt_s.to_bits() == dt_s.to_bits()
-            && self.tau_up_s.to_bits() == airframe.time_constant_up_s.to_bits()
-            && self.tau_down_s.to_bits() == airframe.time_constant_down_s.to_bits()
     }
 
     /// The rotor speed after one step from `speed_radps` toward `cmd_radps`, rad/s.
