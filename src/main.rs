@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand};
 use commands::Diverged;
-use escapefield_onboard::planner::PlannerKind;
+use escapefield_onboard::planner::{PlannerChoice, PlannerKind, BARE_SUFFIX};
 
 /// Prints a line to stdout; a closed stdout (`escapefield ... | head`) is not an error.
 macro_rules! say {
@@ -32,10 +32,11 @@ enum Command {
     Run {
         /// The scenario file (TOML).
         scenario: PathBuf,
-        /// The planner (see `escapefield planners`).
+        /// The planner (see `escapefield planners`); `NAME:bare` flies it
+        /// without the braking guarantee whatever the scenario's `[shield]` says.
         #[arg(long, default_value = "escape")]
         planner: String,
-        /// Output folder (default out/<scenario name>/<planner>).
+        /// Output folder (default out/<scenario name>/<planner>, `:` as `-`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Do not write the MCAP flight log `run.mcap`.
@@ -64,7 +65,7 @@ enum Command {
     /// collisions) around a vehicle flown by a real autopilot's own
     /// simulator (PX4 SIH, ArduPilot SITL), over MAVLink.
     World(commands::world::WorldArgs),
-    /// List the planners.
+    /// List the planners (each may also be named NAME:bare: without the braking guarantee).
     Planners,
 }
 
@@ -141,27 +142,29 @@ fn paper(out: &Path, scenarios: Option<PathBuf>) -> Result<()> {
     Ok(())
 }
 
-fn planner_kind(name: &str) -> Result<PlannerKind> {
-    PlannerKind::from_name(name).ok_or_else(|| {
+fn planner_choice(name: &str) -> Result<PlannerChoice> {
+    PlannerChoice::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.name()).collect();
         anyhow!(
-            "unknown planner `{name}`; the planners are: {}",
+            "unknown planner `{name}`; the planners are: {} (each also as NAME{BARE_SUFFIX}, without the braking guarantee)",
             names.join(", ")
         )
     })
 }
 
 fn run_scenario(path: &Path, planner: &str, out: Option<&Path>, mcap: bool) -> Result<()> {
-    let kind = planner_kind(planner)?;
+    let kind = planner_choice(planner)?;
     let scenario = escapefield_scenario::load(path)?;
     let log = if mcap {
         escapefield_sim::run_recorded(&scenario, kind)?
     } else {
         escapefield_sim::run(&scenario, kind)?
     };
-    let dir = out
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| Path::new("out").join(&scenario.name).join(kind.name()));
+    let dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
+        Path::new("out")
+            .join(&scenario.name)
+            .join(kind.name().replace(':', "-"))
+    });
     let metrics = commands::write_run(&log, &dir, mcap)?;
     say!("written to {}", dir.display());
     commands::diverged_is_failure(&metrics)

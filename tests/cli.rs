@@ -233,3 +233,52 @@ fn paper_runs_from_any_directory_with_its_built_in_scenarios() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("claims reproduced"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn run_takes_a_bare_planner_name_and_refuses_an_unknown_suffix() {
+    let dir = tmp_dir("run-bare");
+    let file = dir.join("bare.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "{GOOD_HEAD}[drone]\ndynamics = \"point-mass\"\n[sensor]\nkind = \"oracle\"\n[shield]\nenabled = true\n"
+        ),
+    )
+    .expect("write");
+    let out = dir.join("out");
+    let o = bin()
+        .args([
+            "run",
+            file.to_str().expect("utf-8"),
+            "--planner",
+            "escape:bare",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("read"))
+            .expect("json");
+    assert_eq!(m["planner"], "escape:bare");
+    let o = bin()
+        .args([
+            "run",
+            file.to_str().expect("utf-8"),
+            "--planner",
+            "escape:shielded",
+            "--out",
+        ])
+        .arg(dir.join("out2"))
+        .output()
+        .expect("run");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("unknown planner `escape:shielded`")
+            && err.contains(":bare"),
+        "{err}"
+    );
+    assert!(!dir.join("out2").exists());
+}

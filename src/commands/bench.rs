@@ -22,7 +22,9 @@ pub struct BenchArgs {
     /// The first seed.
     #[arg(long, default_value_t = 0)]
     pub first_seed: u64,
-    /// Planners, comma-separated (default: every planner but `follow`).
+    /// Planners, comma-separated (default: every planner but `follow`); with
+    /// `--shield`, `NAME:bare` flies one without the braking guarantee beside
+    /// the shielded ones (`escape,escape:bare`).
     #[arg(long, value_delimiter = ',')]
     pub planners: Option<Vec<String>>,
     /// GME speeds (for `routes`, the top of the speed profile), m/s, comma-separated.

@@ -23,7 +23,8 @@ pub struct FlyArgs {
     /// never arms or takes off: it engages once a pilot has the vehicle armed in the air.
     #[arg(long)]
     pub arm_and_takeoff: bool,
-    /// Planner name (overrides the config's `fly.planner`).
+    /// Planner name (overrides the config's `fly.planner`); `NAME:bare`
+    /// flies it without the braking guarantee.
     #[arg(long, value_name = "NAME")]
     pub planner: Option<String>,
     /// Write fly.csv, fly-summary.json and the MCAP flight log run.mcap to this folder.

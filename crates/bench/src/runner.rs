@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use escapefield_onboard::planner::PlannerKind;
+use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
 use escapefield_scenario::{to_toml_string, Scenario};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -34,7 +34,8 @@ pub struct BenchOptions {
     pub seeds: u64,
     /// The first seed.
     pub first_seed: u64,
-    /// Planners, comma-separated (default: every planner but `follow`).
+    /// Planners, comma-separated (default: every planner but `follow`);
+    /// `NAME:bare` flies one without the braking guarantee under `--shield`.
     pub planners: Option<Vec<String>>,
     /// GME speeds (for `routes`, the top of the speed profile), m/s, comma-separated.
     pub speeds: Vec<f64>,
@@ -88,29 +89,30 @@ impl BenchOptions {
 
     /// The rows' planner labels, in order: each planner under each fault
     /// profile (`escape`, `escape@harsh`, ...).
-    pub fn labels(&self, planners: &[PlannerKind]) -> Vec<String> {
+    pub fn labels(&self, planners: &[PlannerChoice]) -> Vec<String> {
         planners
             .iter()
             .flat_map(|p| {
                 self.faults
                     .iter()
-                    .map(move |f| crate::evaluate::label(p.name(), f.name()))
+                    .map(move |f| crate::evaluate::label(&p.name(), f.name()))
             })
             .collect()
     }
 
     /// The planners asked for.
-    pub fn planner_kinds(&self) -> Result<Vec<PlannerKind>, BenchError> {
+    pub fn planner_kinds(&self) -> Result<Vec<PlannerChoice>, BenchError> {
         match &self.planners {
             None => Ok(PlannerKind::ALL
                 .iter()
                 .copied()
                 .filter(|k| *k != PlannerKind::Follow)
+                .map(PlannerChoice::from)
                 .collect()),
             Some(names) => names
                 .iter()
                 .map(|n| {
-                    PlannerKind::from_name(n.trim())
+                    PlannerChoice::from_name(n.trim())
                         .ok_or_else(|| BenchError::UnknownPlanner(n.to_string()))
                 })
                 .collect(),
@@ -118,8 +120,8 @@ impl BenchOptions {
     }
 
     /// The command line that reproduces these arguments.
-    pub fn command(&self, planners: &[PlannerKind]) -> String {
-        let names: Vec<&str> = planners.iter().map(|p| p.name()).collect();
+    pub fn command(&self, planners: &[PlannerChoice]) -> String {
+        let names: Vec<String> = planners.iter().map(|p| p.name()).collect();
         let speeds: Vec<String> = self.speeds.iter().map(|v| fmt_speed(*v)).collect();
         let mut c = format!(
             "escapefield bench --family {} --seeds {}",
@@ -345,13 +347,13 @@ pub fn run_bench(args: &BenchOptions) -> Result<BenchReport, BenchError> {
 fn run_in_pool(
     args: &BenchOptions,
     families: &[Family],
-    planners: &[PlannerKind],
+    planners: &[PlannerChoice],
     threads: usize,
     started: Instant,
 ) -> Result<BenchReport, BenchError> {
     // 0. the sweep's runs in their canonical order (family, seed, speed,
     // fault profile, planner); a shard keeps every N-th of them, from its K-th on
-    let sweep: Vec<(Family, u64, f64, PlannerKind, FaultProfile)> = families
+    let sweep: Vec<(Family, u64, f64, PlannerChoice, FaultProfile)> = families
         .iter()
         .flat_map(|&f| {
             (args.first_seed..args.first_seed + args.seeds).flat_map(move |seed| {
@@ -363,7 +365,7 @@ fn run_in_pool(
             })
         })
         .collect();
-    let mine: Vec<(Family, u64, f64, PlannerKind, FaultProfile)> = sweep
+    let mine: Vec<(Family, u64, f64, PlannerChoice, FaultProfile)> = sweep
         .into_iter()
         .enumerate()
         .filter(|(i, _)| args.shard.is_none_or(|sh| sh.holds(*i as u64)))
@@ -410,7 +412,7 @@ fn run_in_pool(
         .collect();
 
     // 3. runs, longest first (for the load balance)
-    let mut jobs: Vec<(usize, PlannerKind)> = mine
+    let mut jobs: Vec<(usize, PlannerChoice)> = mine
         .iter()
         .filter_map(|j| {
             let scene = scene_of(j.0, j.1)?;
@@ -533,7 +535,7 @@ fn run_in_pool(
 pub(crate) fn write_outputs(
     args: &BenchOptions,
     families: &[Family],
-    planners: &[PlannerKind],
+    planners: &[PlannerChoice],
     mut records: Vec<RunRecord>,
     excluded_scenes: Vec<(String, u64, f64)>,
     first_scenes: &[BenchScene],
@@ -676,18 +678,18 @@ fn write_examples(
     args: &BenchOptions,
     scenes: &[BenchScene],
     families: &[Family],
-    planners: &[PlannerKind],
+    planners: &[PlannerChoice],
 ) -> Result<(), BenchError> {
     let speed = if args.speeds.contains(&10.0) {
         10.0
     } else {
         args.speeds[0]
     };
-    let kind = if planners.contains(&PlannerKind::Escape) {
-        PlannerKind::Escape
-    } else {
-        planners[0]
-    };
+    let kind = planners
+        .iter()
+        .copied()
+        .find(|p| p.kind == PlannerKind::Escape)
+        .unwrap_or(planners[0]);
     let dir = args.out.join("examples");
     for f in families {
         let Some(scene) = scenes.iter().find(|s| s.family == *f) else {

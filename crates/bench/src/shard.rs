@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use escapefield_onboard::planner::PlannerKind;
+use escapefield_onboard::planner::PlannerChoice;
 
 use crate::faults::FaultProfile;
 use serde::{Deserialize, Serialize};
@@ -112,7 +112,7 @@ pub(crate) fn write_part(
     args: &BenchOptions,
     shard: Shard,
     families: &[Family],
-    planners: &[PlannerKind],
+    planners: &[PlannerChoice],
     records: &[RunRecord],
     excluded: &[(String, u64, f64)],
     wall_s: f64,
@@ -124,7 +124,7 @@ pub(crate) fn write_part(
             families: families.iter().map(|f| f.name().to_string()).collect(),
             seeds: args.seeds,
             first_seed: args.first_seed,
-            planners: planners.iter().map(|p| p.name().to_string()).collect(),
+            planners: planners.iter().map(|p| p.name()).collect(),
             speeds: args.speeds.clone(),
             shield: args.shield,
             faults: args.faults.iter().map(|f| f.name().to_string()).collect(),
@@ -227,10 +227,10 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path, quiet: bool) -> Result<BenchRe
         .iter()
         .map(|n| Family::from_name(n).ok_or_else(|| BenchError::UnknownFamily(n.clone())))
         .collect::<Result<_, _>>()?;
-    let planners: Vec<PlannerKind> = sweep
+    let planners: Vec<PlannerChoice> = sweep
         .planners
         .iter()
-        .map(|n| PlannerKind::from_name(n).ok_or_else(|| BenchError::UnknownPlanner(n.clone())))
+        .map(|n| PlannerChoice::from_name(n).ok_or_else(|| BenchError::UnknownPlanner(n.clone())))
         .collect::<Result<_, _>>()?;
 
     let faults: Vec<FaultProfile> = sweep
@@ -254,7 +254,7 @@ pub fn merge_parts(parts: &[PathBuf], out: &Path, quiet: bool) -> Result<BenchRe
                             f.name().to_string(),
                             seed,
                             (v * 1e6).round() as i64,
-                            crate::evaluate::label(p.name(), fp.name()),
+                            crate::evaluate::label(&p.name(), fp.name()),
                         );
                         expected.insert(k, i % count + 1);
                         i += 1;

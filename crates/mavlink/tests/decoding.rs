@@ -344,3 +344,48 @@ fn tcp_and_udp_links_carry_frames_both_ways() {
         );
     }
 }
+
+#[test]
+fn a_bare_planner_in_the_fly_config_flies_without_the_braking_guarantee() {
+    use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
+    let shielded = "[shield]\nenabled = true\n";
+    let plain = FlyConfig::parse_str(&format!("[fly]\nplanner = \"apf\"\n{shielded}"), "fly.toml")
+        .expect("plain name");
+    assert_eq!(plain.planner, PlannerChoice::from(PlannerKind::Apf));
+    assert!(
+        plain
+            .pilot(plain.planner)
+            .expect("pilot")
+            .config()
+            .shield
+            .enabled
+    );
+    let bare = FlyConfig::parse_str(
+        &format!("[fly]\nplanner = \"apf:bare\"\n{shielded}"),
+        "fly.toml",
+    )
+    .expect("bare name");
+    assert_eq!(
+        bare.planner,
+        PlannerChoice {
+            kind: PlannerKind::Apf,
+            bare: true
+        }
+    );
+    assert!(
+        !bare
+            .pilot(bare.planner)
+            .expect("pilot")
+            .config()
+            .shield
+            .enabled
+    );
+    // A suffix other than `:bare` is an unknown planner, at its line.
+    let e = FlyConfig::parse_str("[fly]\n\nplanner = \"apf:shielded\"\n", "fly.toml")
+        .expect_err("unknown suffix")
+        .to_string();
+    assert!(
+        e.contains("fly.toml:3:") && e.contains("fly.planner"),
+        "{e}"
+    );
+}

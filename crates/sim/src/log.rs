@@ -144,7 +144,7 @@ pub struct Recording {
 pub struct RunLog {
     /// The scenario that was run.
     pub scenario: Scenario,
-    /// The planner's name.
+    /// The planner's name, with `:bare` when flown without the braking guarantee.
     pub planner: String,
     /// One row per planner step.
     pub rows: Vec<LogRow>,

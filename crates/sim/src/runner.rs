@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use escapefield_onboard::gme::GmeReport;
 use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
-use escapefield_onboard::planner::{Planner, PlannerKind};
+use escapefield_onboard::planner::{Planner, PlannerChoice, PlannerKind};
 use escapefield_onboard::types::{Setpoint, VehicleState};
 use escapefield_scenario::{Scenario, SensorKind};
 use escapefield_vehicle::VelocityCommand;
@@ -45,33 +45,43 @@ pub fn make_planner(scenario: &Scenario, kind: PlannerKind) -> Result<Box<dyn Pl
         })
 }
 
-/// The pilot that flies `scenario` with the planner `kind`: the scenario's
-/// on-board tables, the default failsafes.
-pub fn make_pilot(scenario: &Scenario, kind: PlannerKind) -> Result<Pilot, SimError> {
-    let planner = make_planner(scenario, kind)?;
-    Ok(Pilot::new(
-        scenario.onboard().pilot_config(FailsafeConfig::default()),
-        planner,
-    ))
+/// The pilot that flies `scenario` with the planner `choice` (a
+/// [`PlannerKind`] is the plain name): the scenario's on-board tables, the
+/// default failsafes; a bare choice without the braking guarantee.
+pub fn make_pilot(
+    scenario: &Scenario,
+    choice: impl Into<PlannerChoice>,
+) -> Result<Pilot, SimError> {
+    let choice = choice.into();
+    let planner = make_planner(scenario, choice.kind)?;
+    let mut cfg = scenario.onboard().pilot_config(FailsafeConfig::default());
+    if choice.bare {
+        cfg.shield.enabled = false;
+    }
+    Ok(Pilot::new(cfg, planner))
 }
 
-/// Runs `scenario` with the planner `kind` and returns the log.
+/// Runs `scenario` with the planner `choice` (a [`PlannerKind`] is the plain
+/// name) and returns the log.
 ///
 /// Deterministic: the same scenario (and seed) gives the same log, apart from
 /// the wall-clock `planner_step_us` column.
-pub fn run(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
-    run_with(scenario, kind, false)
+pub fn run(scenario: &Scenario, choice: impl Into<PlannerChoice>) -> Result<RunLog, SimError> {
+    run_with(scenario, choice.into(), false)
 }
 
 /// [`run`], with the log's [`Recording`] (every scan's hit points, every GME
 /// report, the attitude and the GME estimate at each row) for the MCAP flight
 /// log. The flight is the same as [`run`]'s: recording only copies.
-pub fn run_recorded(scenario: &Scenario, kind: PlannerKind) -> Result<RunLog, SimError> {
-    run_with(scenario, kind, true)
+pub fn run_recorded(
+    scenario: &Scenario,
+    choice: impl Into<PlannerChoice>,
+) -> Result<RunLog, SimError> {
+    run_with(scenario, choice.into(), true)
 }
 
-fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunLog, SimError> {
-    let mut pilot = make_pilot(scenario, kind)?;
+fn run_with(scenario: &Scenario, choice: PlannerChoice, record: bool) -> Result<RunLog, SimError> {
+    let mut pilot = make_pilot(scenario, choice)?;
     let mut sim = Simulation::new(scenario);
 
     let plan_every = steps_per(scenario.drone.control_rate_hz);
@@ -198,7 +208,7 @@ fn run_with(scenario: &Scenario, kind: PlannerKind, record: bool) -> Result<RunL
 
     Ok(RunLog {
         scenario: scenario.clone(),
-        planner: kind.name().to_string(),
+        planner: choice.name(),
         rows,
         collision: sim.collision(),
         divergence: sim.divergence(),

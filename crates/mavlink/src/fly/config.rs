@@ -9,7 +9,7 @@
 use std::path::Path;
 
 use escapefield_onboard::pilot::{FailsafeConfig, Pilot};
-use escapefield_onboard::planner::PlannerKind;
+use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
 use escapefield_onboard::types::{FollowConfig, VehicleLimits};
 use escapefield_scenario::OnboardTables;
 use serde::Deserialize;
@@ -63,7 +63,7 @@ pub enum ConfigError {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FlySection {
-    /// Planner name (`escape`, `follow`, `dapf`, `apf`).
+    /// Planner name (`escapefield planners`; `NAME:bare` without the braking guarantee).
     pub planner: String,
 }
 
@@ -232,8 +232,8 @@ const BRIDGE_TABLES: &[&str] = &["fly", "mavlink", "engage", "failsafe", "obstac
 /// The whole `fly` configuration.
 #[derive(Debug, Clone)]
 pub struct FlyConfig {
-    /// The planner that flies.
-    pub planner: PlannerKind,
+    /// The planner that flies (bare: without the braking guarantee).
+    pub planner: PlannerChoice,
     /// The `[drone]`, `[follow]` and `[planner.NAME]` tables: what the
     /// planner is built from.
     pub onboard: OnboardTables,
@@ -302,11 +302,11 @@ impl FlyConfig {
                 message,
             }
         };
-        let planner = PlannerKind::from_name(&shape.fly.planner).ok_or_else(|| {
+        let planner = PlannerChoice::from_name(&shape.fly.planner).ok_or_else(|| {
             value_error(
                 "fly.planner",
                 format!(
-                    "unknown planner `{}` (known: {})",
+                    "unknown planner `{}` (known: {}, each also as NAME:bare)",
                     shape.fly.planner,
                     PlannerKind::ALL
                         .iter()
@@ -403,15 +403,15 @@ impl FlyConfig {
     }
 
     /// The pilot that flies `kind` with this configuration.
-    pub fn pilot(&self, kind: PlannerKind) -> Result<Pilot, ConfigError> {
-        self.pilot_with_drone(kind, self.onboard.drone.clone())
+    pub fn pilot(&self, kind: impl Into<PlannerChoice>) -> Result<Pilot, ConfigError> {
+        self.pilot_with_drone(kind.into(), self.onboard.drone.clone())
     }
 
     /// The pilot that flies `kind` with this configuration and the `[drone]`
     /// table `drone` (the configuration's, lowered to the autopilot's limits).
     pub fn pilot_with_drone(
         &self,
-        kind: PlannerKind,
+        kind: PlannerChoice,
         drone: escapefield_scenario::DroneCfg,
     ) -> Result<Pilot, ConfigError> {
         self.pilot_with_limits(kind, drone, self.onboard.shield)
@@ -436,11 +436,12 @@ impl FlyConfig {
     /// autopilot's limits).
     pub fn pilot_with_limits(
         &self,
-        kind: PlannerKind,
+        choice: PlannerChoice,
         drone: escapefield_scenario::DroneCfg,
         shield: escapefield_scenario::ShieldCfg,
     ) -> Result<Pilot, ConfigError> {
         let onboard = self.onboard_with(drone, shield);
+        let kind = choice.kind;
         let planner = onboard
             .planner_for(kind)
             .map_err(|message| ConfigError::Value {
@@ -450,7 +451,11 @@ impl FlyConfig {
                 key: format!("planner.{}", kind.name()),
                 message,
             })?;
-        Ok(Pilot::new(onboard.pilot_config(self.failsafe), planner))
+        let mut pilot_cfg = onboard.pilot_config(self.failsafe);
+        if choice.bare {
+            pilot_cfg.shield.enabled = false;
+        }
+        Ok(Pilot::new(pilot_cfg, planner))
     }
 
     /// The vehicle's limits (`[drone]`).

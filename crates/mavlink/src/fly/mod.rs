@@ -193,7 +193,7 @@ struct Fly<'a> {
     stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// The last GME fix taken: arrival time (autopilot clock, s), position (m).
     last_gme_fix: Option<(f64, DVec3)>,
-    planner_kind: escapefield_onboard::planner::PlannerKind,
+    planner_kind: escapefield_onboard::planner::PlannerChoice,
     ap_limits: params::AutopilotLimits,
 }
 
@@ -238,15 +238,13 @@ impl<'a> Fly<'a> {
         }
         let mut planner_kind = cfg.planner;
         if let Some(name) = &args.planner {
-            planner_kind =
-                escapefield_onboard::planner::PlannerKind::from_name(name).ok_or_else(|| {
-                    config::ConfigError::Value {
-                        file: "--planner".into(),
-                        line: 1,
-                        column: 1,
-                        key: "planner".into(),
-                        message: format!("unknown planner `{name}`"),
-                    }
+            planner_kind = escapefield_onboard::planner::PlannerChoice::from_name(name)
+                .ok_or_else(|| config::ConfigError::Value {
+                    file: "--planner".into(),
+                    line: 1,
+                    column: 1,
+                    key: "planner".into(),
+                    message: format!("unknown planner `{name}`"),
                 })?;
         }
         let pilot = cfg.pilot(planner_kind)?;

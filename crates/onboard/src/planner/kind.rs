@@ -73,6 +73,69 @@ impl PlannerKind {
     }
 }
 
+/// The suffix that names a planner flown alone, without the braking
+/// guarantee, whatever the scenario's `[shield]` table says (`apf:bare`).
+pub const BARE_SUFFIX: &str = ":bare";
+
+/// A planner as the command line names it: its kind, and whether it flies
+/// alone (`NAME:bare`) or as the scenario's `[shield]` table says (a plain
+/// `NAME`: under the braking guarantee where `enabled = true` or under
+/// `bench --shield`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PlannerChoice {
+    /// The planner.
+    pub kind: PlannerKind,
+    /// Flown without the braking guarantee (`NAME:bare`).
+    pub bare: bool,
+}
+
+impl PlannerChoice {
+    /// The planner of a name, plain or with [`BARE_SUFFIX`], if there is one.
+    ///
+    /// ```
+    /// use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
+    /// let c = PlannerChoice::from_name("apf:bare").unwrap();
+    /// assert_eq!((c.kind, c.bare), (PlannerKind::Apf, true));
+    /// assert!(!PlannerChoice::from_name("apf").unwrap().bare);
+    /// assert_eq!(PlannerChoice::from_name("apf:shielded"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        let (kind, bare) = match name.strip_suffix(BARE_SUFFIX) {
+            Some(k) => (k, true),
+            None => (name, false),
+        };
+        PlannerKind::from_name(kind).map(|kind| PlannerChoice { kind, bare })
+    }
+
+    /// The name it is given by: the planner's, with [`BARE_SUFFIX`] if bare.
+    ///
+    /// ```
+    /// use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
+    /// let c = PlannerChoice { kind: PlannerKind::Escape, bare: true };
+    /// assert_eq!(c.name(), "escape:bare");
+    /// ```
+    pub fn name(&self) -> String {
+        if self.bare {
+            format!("{}{BARE_SUFFIX}", self.kind.name())
+        } else {
+            self.kind.name().to_string()
+        }
+    }
+}
+
+impl From<PlannerKind> for PlannerChoice {
+    /// The plain name: flown as the scenario's `[shield]` table says.
+    fn from(kind: PlannerKind) -> Self {
+        PlannerChoice { kind, bare: false }
+    }
+}
+
+impl std::fmt::Display for PlannerChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.name())
+    }
+}
+
 impl std::fmt::Display for PlannerKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())

@@ -197,7 +197,7 @@ pub use cp::{CpParams, CpPlanner};
 pub use dapf::{DapfParams, DapfPlanner};
 pub use escape::{EscapeLaw, EscapeParams, EscapePlanner};
 pub use follow::{FollowLaw, FollowParams, FollowPlanner};
-pub use kind::PlannerKind;
+pub use kind::{PlannerChoice, PlannerKind, BARE_SUFFIX};
 pub use limiter::{SetpointLimiter, BRAKE_ACCEL_FACTOR, VERTICAL_ACCEL_MPS2};
 pub use registry::build_planner;
 pub use relative::RelativeState;
