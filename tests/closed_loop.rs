@@ -626,3 +626,21 @@ fn braking_for_the_face_in_its_path_alone_keeps_the_drone_off_the_end_block() {
         0.8,
     );
 }
+
+/// A mover coming head-on whose velocity estimate swings across as the drone
+/// steps aside (`intruders` seed 4 at 15 m/s under the `degraded` faults) is
+/// no crosser: the side-step begun to the right goes on, and the drone
+/// passes it there (it was given up for the left, into the mover's path).
+#[test]
+fn a_head_on_mover_whose_estimate_swings_across_is_passed_on_the_side_taken() {
+    let s = load("tests/head-on-mover-noisy-estimate-15mps.toml");
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(m.completed, "outcome {}", m.outcome);
+    let o = &m.obstacles[2];
+    assert_eq!(o.side.as_str(), "right");
+    assert!(
+        o.min_clearance_m >= 1.0,
+        "clearance to the mover {:.2} m",
+        o.min_clearance_m
+    );
+}

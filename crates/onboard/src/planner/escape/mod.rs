@@ -218,6 +218,14 @@ fn cap_along(
 /// A mover at least this fast across the travel axis is a crosser, m/s.
 pub const CROSSER_ACROSS_MPS: f64 = 1.0;
 
+/// ... and at least this share of its speed along the axis, dimensionless:
+/// a head-on or overtaken mover whose estimate swings across (a small
+/// sphere's silhouette shifts as the drone steps aside; lidar noise) is not
+/// one, so that the side-step already begun is not given up for the other
+/// side, into its path (`intruders` under `degraded`: 2.6 m/s across at
+/// 7.1 m/s along, 20 degrees, for a mover straight down the road).
+pub const CROSSER_ACROSS_SHARE: f64 = 0.5;
+
 impl Default for EscapeParams {
     /// See docs/method.md for where each value comes from.
     fn default() -> Self {
@@ -408,10 +416,14 @@ const OVERSHOOT_HOLD_MPS: f64 = 0.5;
 const OVERSHOOT_HOLD_MAX_S: f64 = 1.5;
 
 /// The side of `frame` a mover's `view` is heading for across the travel
-/// axis, when it crosses at least [`CROSSER_ACROSS_MPS`] (`None` otherwise).
+/// axis, when it crosses at least [`CROSSER_ACROSS_MPS`] and at least
+/// [`CROSSER_ACROSS_SHARE`] of its speed along the axis (`None` otherwise).
 fn crossing_toward(view: &ObstacleView, frame: &FollowFrame) -> Option<Side> {
     let across_mps = view.vel_mps.dot(frame.e_perp);
-    if !(across_mps.is_finite() && across_mps.abs() >= CROSSER_ACROSS_MPS) {
+    let along_mps = view.vel_mps.dot(frame.e_par);
+    if !(across_mps.is_finite()
+        && across_mps.abs() >= CROSSER_ACROSS_MPS.max(CROSSER_ACROSS_SHARE * along_mps.abs()))
+    {
         return None;
     }
     Some(if across_mps > 0.0 {
@@ -1229,5 +1241,20 @@ mod tests {
         // Along the road with a drift under CROSSER_ACROSS_MPS: every side stays.
         let v = view_moving(DVec3::new(-8.0, 0.9, 0.0));
         assert_eq!(in_front_removed(&v, &frame).0, v.edges);
+    }
+
+    #[test]
+    fn a_head_on_mover_whose_estimate_swings_across_is_no_crosser() {
+        let frame = FollowFrame::from_heading(0.0);
+        // `intruders` seed 4 at 15 m/s under `degraded`: a sphere coming
+        // head-on at 8.8 m/s, its estimate (-7.1, -2.6) m/s from a silhouette
+        // that shifts as the drone steps right: under half its speed along
+        // the axis across, so not a crosser, and its right stays an option.
+        let v = view_moving(DVec3::new(-7.15, -2.59, 0.0));
+        assert_eq!(crossing_toward(&v, &frame), None);
+        assert_eq!(in_front_removed(&v, &frame).0, v.edges);
+        // A crosser at 45 degrees is one.
+        let v = view_moving(DVec3::new(-4.0, -4.0, 0.0));
+        assert_eq!(crossing_toward(&v, &frame), Some(Side::Right));
     }
 }
