@@ -153,17 +153,17 @@ fn planner_choice(name: &str) -> Result<PlannerChoice> {
 }
 
 fn run_scenario(path: &Path, planner: &str, out: Option<&Path>, mcap: bool) -> Result<()> {
-    let kind = planner_choice(planner)?;
+    let choice = planner_choice(planner)?;
     let scenario = escapefield_scenario::load(path)?;
     let log = if mcap {
-        escapefield_sim::run_recorded(&scenario, kind)?
+        escapefield_sim::run_recorded(&scenario, choice)?
     } else {
-        escapefield_sim::run(&scenario, kind)?
+        escapefield_sim::run(&scenario, choice)?
     };
     let dir = out.map(Path::to_path_buf).unwrap_or_else(|| {
         Path::new("out")
             .join(&scenario.name)
-            .join(kind.name().replace(':', "-"))
+            .join(choice.name().replace(':', "-"))
     });
     let metrics = commands::write_run(&log, &dir, mcap)?;
     say!("written to {}", dir.display());

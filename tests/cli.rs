@@ -29,6 +29,21 @@ fn run_file(dir: &Path, text: &str) -> (Output, PathBuf) {
     (o, out)
 }
 
+/// `escapefield run FILE --planner PLANNER --out OUT`.
+fn run_planner(file: &Path, planner: &str, out: &Path) -> Output {
+    bin()
+        .args([
+            "run",
+            file.to_str().expect("utf-8 path"),
+            "--planner",
+            planner,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .expect("run escapefield")
+}
+
 const GOOD_HEAD: &str =
     "name = \"t\"\nduration_s = 5.0\n[gme]\npath = [[5.0, 0.0], [100.0, 0.0]]\n";
 
@@ -113,17 +128,7 @@ fn run_writes_metrics_trajectory_and_figures() {
     )
     .expect("write");
     let out = dir.join("out");
-    let o = bin()
-        .args([
-            "run",
-            file.to_str().expect("utf-8"),
-            "--planner",
-            "follow",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .expect("run");
+    let o = run_planner(&file, "follow", &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
         "metrics.json",
@@ -246,33 +251,13 @@ fn run_takes_a_bare_planner_name_and_refuses_an_unknown_suffix() {
     )
     .expect("write");
     let out = dir.join("out");
-    let o = bin()
-        .args([
-            "run",
-            file.to_str().expect("utf-8"),
-            "--planner",
-            "escape:bare",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .expect("run");
+    let o = run_planner(&file, "escape:bare", &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).expect("read"))
             .expect("json");
     assert_eq!(m["planner"], "escape:bare");
-    let o = bin()
-        .args([
-            "run",
-            file.to_str().expect("utf-8"),
-            "--planner",
-            "escape:shielded",
-            "--out",
-        ])
-        .arg(dir.join("out2"))
-        .output()
-        .expect("run");
+    let o = run_planner(&file, "escape:shielded", &dir.join("out2"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         !o.status.success()

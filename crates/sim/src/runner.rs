@@ -54,11 +54,8 @@ pub fn make_pilot(
 ) -> Result<Pilot, SimError> {
     let choice = choice.into();
     let planner = make_planner(scenario, choice.kind)?;
-    let mut cfg = scenario.onboard().pilot_config(FailsafeConfig::default());
-    if choice.bare {
-        cfg.shield.enabled = false;
-    }
-    Ok(Pilot::new(cfg, planner))
+    let cfg = scenario.onboard().pilot_config(FailsafeConfig::default());
+    Ok(Pilot::new(cfg.flown_as(choice), planner))
 }
 
 /// Runs `scenario` with the planner `choice` (a [`PlannerKind`] is the plain

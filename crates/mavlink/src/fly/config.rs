@@ -451,11 +451,8 @@ impl FlyConfig {
                 key: format!("planner.{}", kind.name()),
                 message,
             })?;
-        let mut pilot_cfg = onboard.pilot_config(self.failsafe);
-        if choice.bare {
-            pilot_cfg.shield.enabled = false;
-        }
-        Ok(Pilot::new(pilot_cfg, planner))
+        let pilot_cfg = onboard.pilot_config(self.failsafe);
+        Ok(Pilot::new(pilot_cfg.flown_as(choice), planner))
     }
 
     /// The vehicle's limits (`[drone]`).

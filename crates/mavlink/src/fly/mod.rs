@@ -193,7 +193,7 @@ struct Fly<'a> {
     stop_flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// The last GME fix taken: arrival time (autopilot clock, s), position (m).
     last_gme_fix: Option<(f64, DVec3)>,
-    planner_kind: escapefield_onboard::planner::PlannerChoice,
+    planner_choice: escapefield_onboard::planner::PlannerChoice,
     ap_limits: params::AutopilotLimits,
 }
 
@@ -236,9 +236,9 @@ impl<'a> Fly<'a> {
                 args.wait_s
             )));
         }
-        let mut planner_kind = cfg.planner;
+        let mut planner_choice = cfg.planner;
         if let Some(name) = &args.planner {
-            planner_kind = escapefield_onboard::planner::PlannerChoice::from_name(name)
+            planner_choice = escapefield_onboard::planner::PlannerChoice::from_name(name)
                 .ok_or_else(|| config::ConfigError::Value {
                     file: "--planner".into(),
                     line: 1,
@@ -247,7 +247,7 @@ impl<'a> Fly<'a> {
                     message: format!("unknown planner `{name}`"),
                 })?;
         }
-        let pilot = cfg.pilot(planner_kind)?;
+        let pilot = cfg.pilot(planner_choice)?;
         let link = Link::open(&args.connect)?;
         let period_s = 1.0 / pilot.config().limits.control_rate_hz.max(1e-3);
         Ok(Fly {
@@ -302,7 +302,7 @@ impl<'a> Fly<'a> {
             takeoff_z_m: 0.0,
             stop_flag: args.stop.clone(),
             last_gme_fix: None,
-            planner_kind,
+            planner_choice,
             ap_limits: params::AutopilotLimits::default(),
         })
     }

@@ -195,7 +195,10 @@ impl Fly<'_> {
                 }
             ));
         }
-        match self.cfg.pilot_with_limits(self.planner_kind, drone, shield) {
+        match self
+            .cfg
+            .pilot_with_limits(self.planner_choice, drone, shield)
+        {
             Ok(pilot) => self.pilot = pilot,
             Err(e) => self.event(format!("warning: the autopilot's limits not applied: {e}")),
         }

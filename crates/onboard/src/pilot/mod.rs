@@ -84,6 +84,27 @@ pub struct PilotConfig {
     pub shield: ShieldConfig,
 }
 
+impl PilotConfig {
+    /// This configuration as the planner `choice` flies it: the braking
+    /// guarantee off when the choice is bare (`NAME:bare`), else as it is.
+    ///
+    /// ```
+    /// use escapefield_onboard::pilot::PilotConfig;
+    /// use escapefield_onboard::planner::{PlannerChoice, PlannerKind};
+    /// let mut cfg = PilotConfig::default();
+    /// cfg.shield.enabled = true;
+    /// let bare = PlannerChoice { kind: PlannerKind::Apf, bare: true };
+    /// assert!(!cfg.flown_as(bare).shield.enabled);
+    /// assert!(cfg.flown_as(PlannerKind::Apf.into()).shield.enabled);
+    /// ```
+    pub fn flown_as(mut self, choice: crate::planner::PlannerChoice) -> Self {
+        if choice.bare {
+            self.shield.enabled = false;
+        }
+        self
+    }
+}
+
 /// Inputs the pilot refused, by cause.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct PilotCounters {
