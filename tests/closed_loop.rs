@@ -644,3 +644,41 @@ fn a_head_on_mover_whose_estimate_swings_across_is_passed_on_the_side_taken() {
         o.min_clearance_m
     );
 }
+
+/// A wall across the road that meets a taller block beside it, seen as one
+/// cluster (`mixed` seed 13 at 5 m/s): the wall is climbed by its own height
+/// (`climb_what_is_in_the_way`), not side-stepped round the whole cluster.
+#[test]
+fn a_wall_that_meets_a_block_beside_the_road_is_climbed_by_its_own_height() {
+    let m = fly(
+        &load("tests/wall-meets-block-beside-5mps.toml"),
+        PlannerKind::Escape,
+    );
+    assert!(m.completed, "outcome {}", m.outcome);
+    assert_eq!(m.obstacles[7].side.as_str(), "over");
+    assert!(m.obstacles[0].min_clearance_m >= 1.0);
+}
+
+/// The same with the wall's height measured over the whole cluster (the
+/// block's top): the side toward the block is no way past
+/// (`beside_blocks_side`), so the drone goes round the wall's far end and
+/// falls behind, but it does not fly into the block.
+#[test]
+fn with_the_clusters_top_the_side_into_the_block_beside_is_no_way_past() {
+    let (_, m) = fly_with_setting(
+        "tests/wall-meets-block-beside-5mps.toml",
+        "climb_what_is_in_the_way = false",
+    );
+    assert!(!m.collided, "outcome {}", m.outcome);
+    assert_ne!(m.obstacles[7].side.as_str(), "right");
+}
+
+/// Both off (as before them): the block's face beside the drone was taken
+/// for the cluster's right edge and the side-step went into it.
+#[test]
+fn without_either_the_side_step_goes_into_the_block_beside() {
+    assert_hit_with_setting(
+        "tests/wall-meets-block-beside-5mps.toml",
+        "climb_what_is_in_the_way = false\nbeside_blocks_side = false",
+    );
+}

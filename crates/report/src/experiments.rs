@@ -123,8 +123,10 @@ pub enum Variant {
 /// even where that closes on the face, a crosser's every side an option, no
 /// braking for a face off the travel axis in the drone's own path, the trail
 /// (unused without `follow_track`) laid from the extrapolated estimate, a
-/// face beside the drone counted by the side-step's braking as one ahead.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 13] = [
+/// face beside the drone counted by the side-step's braking as one ahead,
+/// a group's top and bottom and its sides' far edges over every member and
+/// point, the turn rate alone deciding that the GME turns.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 16] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -138,6 +140,9 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 13] = [
     ("slide_along_face", AsPublishedValue::Flag(false)),
     ("pass_behind_crossers", AsPublishedValue::Flag(false)),
     ("brake_in_path", AsPublishedValue::Flag(false)),
+    ("climb_what_is_in_the_way", AsPublishedValue::Flag(false)),
+    ("beside_blocks_side", AsPublishedValue::Flag(false)),
+    ("turn_swing_rad", AsPublishedValue::Number(0.0)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -313,6 +318,10 @@ mod tests {
         assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));
         assert_eq!(t["pass_behind_crossers"], toml::Value::Boolean(false));
         assert_eq!(t["brake_in_path"], toml::Value::Boolean(false));
+        for key in ["climb_what_is_in_the_way", "beside_blocks_side"] {
+            assert_eq!(t[key], toml::Value::Boolean(false), "{key}");
+        }
+        assert_eq!(t["turn_swing_rad"], toml::Value::Float(0.0));
         assert_eq!(t["k7_mps"], toml::Value::Float(3.0)); // kept
         assert!(!s.shield.enabled);
         assert!(s.name.ends_with("-as-published"));

@@ -40,6 +40,15 @@ struct Single {
     edges: [RawEdge; 4],
     lo_m: DVec3,
     hi_m: DVec3,
+    /// The nearest and farthest along the axis of any part, from the drone's centre, m.
+    along_lo_m: f64,
+    along_hi_m: f64,
+    /// The lowest part counted for passing under, m (world z).
+    under_lo_z_m: f64,
+    /// Left, right: the nearest along the axis of its parts that lie beside
+    /// the drone in the way of a side-step to that side ([`beside`]), m;
+    /// infinite when none does.
+    beside_along_m: [f64; 2],
 }
 
 /// The obstacles as the escape force sees them from `drone_m`, travelling
@@ -95,6 +104,44 @@ pub fn describe(
     drone_radius_m: f64,
     clearance_m: f64,
 ) -> Vec<ObstacleView> {
+    describe_with(
+        obstacles,
+        drone_m,
+        frame,
+        drone_radius_m,
+        clearance_m,
+        Grouping::default(),
+    )
+}
+
+/// How [`describe_with`] measures a group's edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Grouping {
+    /// A group's over and under edges count only the members that reach
+    /// across the corridor's width (laterally within `w` of the travel line,
+    /// at any height; all members when none does): a tall member beside the
+    /// road, grouped with a low wall across it, does not make the wall too
+    /// tall to climb. For a point cluster the same holds of its points.
+    /// Default false: every member counts, as for the sides.
+    pub vertical_in_band: bool,
+    /// A side is no way past when a part of the view lies in the way of a
+    /// side-step to it: beside the drone, nearer than the corridor entry and
+    /// no farther ahead than it is to the side, at the drone's height (a
+    /// block beside the road that a wall across it meets; a canyon wall the
+    /// block at the road's end meets): that side's edge is then infinite.
+    /// Default false: the side's far edge is that of its farthest part.
+    pub beside_blocks_side: bool,
+}
+
+/// [`describe`], with the group edges measured as `grouping` says.
+pub fn describe_with(
+    obstacles: &[TrackedObstacle],
+    drone_m: DVec3,
+    frame: &FollowFrame,
+    drone_radius_m: f64,
+    clearance_m: f64,
+    grouping: Grouping,
+) -> Vec<ObstacleView> {
     let frame_ok = frame.e_par.is_finite() && frame.e_perp.is_finite() && frame.e_z.is_finite();
     if !drone_m.is_finite() || !frame_ok {
         return Vec::new();
@@ -103,7 +150,7 @@ pub fn describe(
     let singles: Vec<(usize, Single)> = obstacles
         .iter()
         .enumerate()
-        .filter_map(|(i, o)| single(o, drone_m, frame, w).map(|s| (i, s)))
+        .filter_map(|(i, o)| single(o, drone_m, frame, w, grouping).map(|s| (i, s)))
         .collect();
 
     // Group: union-find over the pairs closer than 2 w.
@@ -128,7 +175,9 @@ pub fn describe(
             continue;
         }
         let members: Vec<usize> = (0..n).filter(|&k| find(&mut parent, k) == root).collect();
-        views.push(group_view(obstacles, &singles, &members, drone_m, frame, w));
+        views.push(group_view(
+            obstacles, &singles, &members, drone_m, frame, w, grouping,
+        ));
     }
     views.sort_by(|a, b| a.d1_m.total_cmp(&b.d1_m));
     views
@@ -218,8 +267,14 @@ fn exact_gap(a: &Geometry, b: &Geometry) -> f64 {
 
 /// The description of one obstacle, or `None` if it has no points or gives
 /// a non-finite value.
-fn single(o: &TrackedObstacle, drone_m: DVec3, frame: &FollowFrame, w: f64) -> Option<Single> {
-    let (nearest_m, a_m, edges, lo_m, hi_m) = match &o.shape {
+fn single(
+    o: &TrackedObstacle,
+    drone_m: DVec3,
+    frame: &FollowFrame,
+    w: f64,
+    grouping: Grouping,
+) -> Option<Single> {
+    let s = match &o.shape {
         ObstacleShape::Exact(g) => {
             let (lo_m, hi_m) = g.aabb();
             let a_m = corridor_entry_exact(g, drone_m, frame, w);
@@ -232,38 +287,77 @@ fn single(o: &TrackedObstacle, drone_m: DVec3, frame: &FollowFrame, w: f64) -> O
                     cut: false,
                 }
             });
-            (g.nearest_point(drone_m), a_m, edges, lo_m, hi_m)
+            let along = |dir: DVec3| (g.support_point(dir, drone_m) - drone_m).dot(frame.e_par);
+            let nearest_m = g.nearest_point(drone_m);
+            Single {
+                nearest_m,
+                d1_m: (nearest_m - drone_m).length(),
+                a_m,
+                edges,
+                lo_m,
+                hi_m,
+                along_lo_m: along(-frame.e_par),
+                along_hi_m: along(frame.e_par),
+                under_lo_z_m: lo_m.z,
+                beside_along_m: [f64::INFINITY; 2],
+            }
         }
-        ObstacleShape::Points(pts) => points_single(pts, drone_m, frame, w)?,
+        ObstacleShape::Points(pts) => points_single(pts, drone_m, frame, w, grouping)?,
     };
-    let d1_m = (nearest_m - drone_m).length();
-    let finite = nearest_m.is_finite()
-        && d1_m.is_finite()
-        && !a_m.is_nan()
-        && edges
+    let mut s = s;
+    if grouping.beside_blocks_side && matches!(o.shape, ObstacleShape::Exact(_)) {
+        // A shape wholly to one side beyond w, at the drone's height: its
+        // nearest part along the axis, if beside.
+        let at_height = s.lo_m.z <= drone_m.z + w && s.hi_m.z >= drone_m.z - w;
+        for k in 0..2 {
+            let near_lateral_m = -s.edges[1 - k].offset_m;
+            let along_m = s.along_lo_m.max(-w);
+            if at_height && s.along_hi_m >= -w && beside(along_m, near_lateral_m, w) {
+                s.beside_along_m[k] = along_m;
+            }
+        }
+    }
+    let finite = s.nearest_m.is_finite()
+        && s.d1_m.is_finite()
+        && !s.a_m.is_nan()
+        && !s.under_lo_z_m.is_nan()
+        && !s.along_lo_m.is_nan()
+        && !s.along_hi_m.is_nan()
+        && s.edges
             .iter()
             .all(|e| e.offset_m.is_finite() && e.along_m.is_finite());
-    finite.then_some(Single {
-        nearest_m,
-        d1_m,
-        a_m,
-        edges,
-        lo_m,
-        hi_m,
-    })
+    finite.then_some(s)
+}
+
+/// A surface this much nearer along the axis than the corridor entry comes
+/// toward the drone beside the corridor, m (above the lidar's range noise).
+const BESIDE_NEARER_M: f64 = 0.5;
+
+/// Whether a surface at `along_m` ahead and `lateral_m` to one side of the
+/// drone (at its height) lies beside it in the way of a side-step to that
+/// side: beyond the corridor's half-width `w`, no farther ahead than it is
+/// to the side (a side-step sideways as fast as on reaches it first) and
+/// not behind the drone. It blocks that side of a view whose corridor entry
+/// is more than [`BESIDE_NEARER_M`] farther ahead.
+fn beside(along_m: f64, lateral_m: f64, w: f64) -> bool {
+    lateral_m > w && along_m >= -w && along_m <= lateral_m
 }
 
 /// [`single`] for a point cluster, in two passes over its points: the
 /// nearest point, the corridor entry, the bounds and the largest offset to
-/// each side (over all points and over those not cut); then, for each side,
-/// of the points that tie for it the one nearest to the drone.
-#[allow(clippy::type_complexity)]
+/// each side (over all points and over those not cut; over and under, with
+/// `grouping.vertical_in_band`, over the points within the corridor's
+/// width where there are any); then, for each side, of the points that tie
+/// for it the one nearest to the drone; with `grouping.beside_blocks_side`,
+/// the nearest along the axis of the points beside the drone to the left
+/// and to the right ([`beside`], at the drone's height).
 fn points_single(
     pts: &[SurfacePoint],
     drone_m: DVec3,
     frame: &FollowFrame,
     w: f64,
-) -> Option<(DVec3, f64, [RawEdge; 4], DVec3, DVec3)> {
+    grouping: Grouping,
+) -> Option<Single> {
     if pts.is_empty() {
         return None;
     }
@@ -271,9 +365,15 @@ fn points_single(
     let mut a_m = f64::INFINITY;
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    let (mut along_lo, mut along_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     // left, right, over, under
     let mut max_all = [f64::NEG_INFINITY; 4];
     let mut max_known = [f64::NEG_INFINITY; 4];
+    // over and under of the points within the corridor's width (all, known)
+    let mut band_all = [f64::NEG_INFINITY; 2];
+    let mut band_known = [f64::NEG_INFINITY; 2];
+    let mut band_lo_z = f64::INFINITY;
+    let mut beside_along = [f64::INFINITY; 2];
     for p in pts {
         let rel = p.pos_m - drone_m;
         let d2 = rel.length_squared();
@@ -283,6 +383,8 @@ fn points_single(
         lo = lo.min(p.pos_m);
         hi = hi.max(p.pos_m);
         let r = frame.to_frame(rel);
+        along_lo = along_lo.min(r.x);
+        along_hi = along_hi.max(r.x);
         if r.x >= 0.0 && r.y.abs() <= w && r.z.abs() <= w {
             a_m = a_m.min(r.x);
         }
@@ -293,7 +395,30 @@ fn points_single(
                 max_known[k] = max_known[k].max(side[k]);
             }
         }
+        if grouping.beside_blocks_side && r.z.abs() <= w {
+            for k in 0..2 {
+                if r.x < beside_along[k] && beside(r.x, side[k], w) {
+                    beside_along[k] = r.x;
+                }
+            }
+        }
+        if r.y.abs() <= w {
+            band_lo_z = band_lo_z.min(p.pos_m.z);
+            for k in 0..2 {
+                band_all[k] = band_all[k].max(side[2 + k]);
+                if !p.cut {
+                    band_known[k] = band_known[k].max(side[2 + k]);
+                }
+            }
+        }
     }
+    let mut under_lo_z = lo.z;
+    if grouping.vertical_in_band && band_lo_z.is_finite() {
+        max_all[2..].copy_from_slice(&band_all);
+        max_known[2..].copy_from_slice(&band_known);
+        under_lo_z = band_lo_z;
+    }
+    let in_band = |r: DVec3| !grouping.vertical_in_band || !band_lo_z.is_finite() || r.y.abs() <= w;
     let mut best = [(f64::INFINITY, 0.0f64); 4]; // (distance^2, along) of the tie-break point
     for p in pts {
         let rel = p.pos_m - drone_m;
@@ -301,7 +426,7 @@ fn points_single(
         let side = [r.y, -r.y, r.z, -r.z];
         let d2 = rel.length_squared();
         for k in 0..4 {
-            if side[k] >= max_all[k] - SUPPORT_TIE_M && d2 < best[k].0 {
+            if (k < 2 || in_band(r)) && side[k] >= max_all[k] - SUPPORT_TIE_M && d2 < best[k].0 {
                 best[k] = (d2, r.x);
             }
         }
@@ -311,7 +436,18 @@ fn points_single(
         along_m: best[k].1,
         cut: max_known[k] < max_all[k] - SUPPORT_TIE_M,
     });
-    Some((nearest.1, a_m, edges, lo, hi))
+    Some(Single {
+        nearest_m: nearest.1,
+        d1_m: nearest.0.sqrt(),
+        a_m,
+        edges,
+        lo_m: lo,
+        hi_m: hi,
+        along_lo_m: along_lo,
+        along_hi_m: along_hi,
+        under_lo_z_m: under_lo_z,
+        beside_along_m: beside_along,
+    })
 }
 
 fn group_view(
@@ -321,25 +457,40 @@ fn group_view(
     drone_m: DVec3,
     frame: &FollowFrame,
     w: f64,
+    grouping: Grouping,
 ) -> ObstacleView {
     let mut nearest = &singles[members[0]].1;
     let mut a_m = f64::INFINITY;
     let mut vel_mps = DVec3::ZERO;
+    // Laterally within w of the travel line (an extent cut by the sensor counts).
+    let in_band = |s: &Single| !(s.edges[0].offset_m < -w || s.edges[1].offset_m < -w);
+    let vertical: Vec<usize> =
+        if grouping.vertical_in_band && members.iter().any(|&k| in_band(&singles[k].1)) {
+            members
+                .iter()
+                .copied()
+                .filter(|&k| in_band(&singles[k].1))
+                .collect()
+        } else {
+            members.to_vec()
+        };
     let mut lo_z = f64::INFINITY;
+    for &k in &vertical {
+        lo_z = lo_z.min(singles[k].1.under_lo_z_m);
+    }
     for &k in members {
         let s = &singles[k].1;
         if s.d1_m < nearest.d1_m {
             nearest = s;
         }
         a_m = a_m.min(s.a_m);
-        lo_z = lo_z.min(s.lo_m.z);
         let v = obstacles[singles[k].0].vel_mps;
         if v.is_finite() && v.length_squared() > vel_mps.length_squared() {
             vel_mps = v;
         }
     }
     // (the edge, the edge as far as seen)
-    let side_edge = |side: usize| -> (Edge, Edge) {
+    let side_edge = |side: usize, members: &[usize]| -> (Edge, Edge) {
         let mut best = singles[members[0]].1.edges[side];
         for &k in members {
             let e = singles[k].1.edges[side];
@@ -361,10 +512,28 @@ fn group_view(
             (seen, seen)
         }
     };
-    let (left, seen_left) = side_edge(0);
-    let (right, seen_right) = side_edge(1);
-    let (over, seen_over) = side_edge(2);
-    let (mut under, mut seen_under) = side_edge(3);
+    // A part beside the drone nearer than the corridor entry: no way past on that side.
+    let blocked = |k: usize| {
+        members
+            .iter()
+            .any(|&m| singles[m].1.beside_along_m[k] < a_m - BESIDE_NEARER_M)
+    };
+    let no_way = Edge {
+        offset_m: f64::INFINITY,
+        alpha_rad: FRAC_PI_2,
+    };
+    let (left, seen_left) = if blocked(0) {
+        (no_way, no_way)
+    } else {
+        side_edge(0, members)
+    };
+    let (right, seen_right) = if blocked(1) {
+        (no_way, no_way)
+    } else {
+        side_edge(1, members)
+    };
+    let (over, seen_over) = side_edge(2, &vertical);
+    let (mut under, mut seen_under) = side_edge(3, &vertical);
     if lo_z < 2.0 * w {
         under = Edge {
             offset_m: f64::INFINITY,

@@ -15,7 +15,7 @@ mod obstacle;
 mod pass;
 mod track;
 
-pub use describe::describe;
+pub use describe::{describe, describe_with, Grouping};
 pub use pass::{
     is_mover, level_interval_s, swept_while_passing, PassPrediction, MOVER_MIN_SPEED_MPS,
 };

@@ -96,7 +96,13 @@ impl Law for ApfLaw {
         let pos = input.vehicle.pos_m;
         let fa = (rel.follow_point_m - pos) * p.k_att_per_s;
         let mut fr = DVec3::ZERO;
-        for v in obstacle_views(input.obstacles, pos, &rel.frame, lim) {
+        for v in obstacle_views(
+            input.obstacles,
+            pos,
+            &rel.frame,
+            lim,
+            crate::perception::Grouping::default(),
+        ) {
             if !v.nearest_m.is_finite() || !v.d1_m.is_finite() {
                 continue;
             }

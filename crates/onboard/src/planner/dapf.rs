@@ -76,7 +76,13 @@ impl Law for DapfLaw {
         let influence = lim.clearance_m + p.influence_beyond_clearance_m;
         let cos_ahead = p.ahead_half_angle_rad.cos();
         let mut fr = DVec3::ZERO;
-        for v in obstacle_views(input.obstacles, pos, &frame, lim) {
+        for v in obstacle_views(
+            input.obstacles,
+            pos,
+            &frame,
+            lim,
+            crate::perception::Grouping::default(),
+        ) {
             if !v.nearest_m.is_finite() || !v.d1_m.is_finite() {
                 continue;
             }

@@ -60,6 +60,11 @@ pub const TURNING_EXTENSION_M: f64 = 0.0;
 /// The GME's turn rate is smoothed over this long, s.
 const TURN_SMOOTHING_S: f64 = 0.5;
 
+/// The GME's mean heading, against which its swing is measured
+/// ([`Law::turn_swing_rad`]), is smoothed over this long, s: a steady turn
+/// at [`TURNING_RAD_S`] swings the heading by 0.15 rad from it.
+pub const TURN_MEAN_S: f64 = 1.0;
+
 /// Below this speed the GME's heading gives no turn rate, m/s.
 const TURN_MIN_SPEED_MPS: f64 = 2.0;
 
@@ -117,6 +122,13 @@ pub trait Law: Send {
     fn limiter_heading_rad(&self) -> Option<f64> {
         None
     }
+    /// How far the GME's heading must also have swung from its mean over
+    /// [`TURN_MEAN_S`] before a turn rate above [`TURNING_RAD_S`] counts as
+    /// turning, rad (a noisy heading's rate spikes while the heading itself
+    /// stays near its mean). Default: 0 (the rate alone decides).
+    fn turn_swing_rad(&self) -> f64 {
+        0.0
+    }
     /// One cycle of the law.
     fn step(
         &mut self,
@@ -148,29 +160,47 @@ pub struct Supervisor {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct TurnRate {
     rate_rad_s: f64,
+    /// The mean heading over [`TURN_MEAN_S`], rad.
+    mean_heading_rad: f64,
     last: Option<(f64, f64)>,
 }
 
+/// `a - b` wrapped into [-pi, pi), rad.
+fn heading_diff_rad(a: f64, b: f64) -> f64 {
+    (a - b + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
 impl TurnRate {
-    /// Folds in the heading `heading_rad` at `t_s` (GME speed `speed_mps`).
-    fn update(&mut self, t_s: f64, heading_rad: f64, speed_mps: f64) -> f64 {
+    /// Folds in the heading `heading_rad` at `t_s` (GME speed `speed_mps`);
+    /// returns the smoothed turn rate (rad/s) and how far the heading lies
+    /// from its mean (rad, at least 0).
+    fn update(&mut self, t_s: f64, heading_rad: f64, speed_mps: f64) -> (f64, f64) {
         if !(t_s.is_finite() && heading_rad.is_finite()) || speed_mps < TURN_MIN_SPEED_MPS {
             self.last = None;
             self.rate_rad_s = 0.0;
-            return 0.0;
+            return (0.0, 0.0);
         }
-        if let Some((t0, h0)) = self.last {
-            let dt = t_s - t0;
-            if dt > 0.0 && dt < 1.0 {
-                let dh = (heading_rad - h0 + std::f64::consts::PI)
-                    .rem_euclid(std::f64::consts::TAU)
-                    - std::f64::consts::PI;
-                let a = (dt / TURN_SMOOTHING_S).min(1.0);
-                self.rate_rad_s += a * (dh / dt - self.rate_rad_s);
+        match self.last {
+            Some((t0, h0)) => {
+                let dt = t_s - t0;
+                if dt > 0.0 && dt < 1.0 {
+                    let a = (dt / TURN_SMOOTHING_S).min(1.0);
+                    self.rate_rad_s +=
+                        a * (heading_diff_rad(heading_rad, h0) / dt - self.rate_rad_s);
+                    let m = (dt / TURN_MEAN_S).min(1.0);
+                    self.mean_heading_rad +=
+                        m * heading_diff_rad(heading_rad, self.mean_heading_rad);
+                } else if dt != 0.0 {
+                    self.mean_heading_rad = heading_rad;
+                }
             }
+            None => self.mean_heading_rad = heading_rad,
         }
         self.last = Some((t_s, heading_rad));
-        self.rate_rad_s
+        (
+            self.rate_rad_s,
+            heading_diff_rad(heading_rad, self.mean_heading_rad).abs(),
+        )
     }
 }
 
@@ -270,8 +300,13 @@ impl Supervisor {
             }
             Some(Override::Hold) => self.stale_hold(pos, hold_gain, hold_max),
             None => {
-                let rel =
-                    self.relative_state(law.follows_track(), law.trail_from_fixes(), input.gme, &v);
+                let rel = self.relative_state(
+                    law.follows_track(),
+                    law.trail_from_fixes(),
+                    law.turn_swing_rad(),
+                    input.gme,
+                    &v,
+                );
                 heading = rel.frame.e_par.y.atan2(rel.frame.e_par.x);
                 if rel.is_finite() {
                     self.stale_hold_m = None;
@@ -302,6 +337,7 @@ impl Supervisor {
         &mut self,
         on_track: bool,
         from_fixes: bool,
+        turn_swing_rad: f64,
         gme: &GmeEstimate,
         v: &VehicleState,
     ) -> RelativeState {
@@ -340,11 +376,10 @@ impl Supervisor {
                 let speed = v.vel_mps.truncate().length();
                 let rejoin_m = (REJOIN_S * speed).max(REJOIN_MIN_M);
                 // While the GME turns, its heading says little of where it goes next.
-                let turning = self
-                    .turn
-                    .update(gme.t_s, gme.heading_rad, gme.vel_mps.truncate().length())
-                    .abs()
-                    > TURNING_RAD_S;
+                let (rate_rad_s, swing_rad) =
+                    self.turn
+                        .update(gme.t_s, gme.heading_rad, gme.vel_mps.truncate().length());
+                let turning = rate_rad_s.abs() > TURNING_RAD_S && swing_rad >= turn_swing_rad;
                 let extension_m = if turning {
                     TURNING_EXTENSION_M
                 } else {
@@ -618,5 +653,53 @@ impl<L: Law> Planner for Supervised<L> {
 
     fn plan_directed(&mut self, input: &PlanInput<'_>, directive: Directive) -> PlanOutput {
         self.supervisor.plan(&mut self.law, input, directive)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Turning as the supervisor decides it, with the swing `swing_rad`
+    /// asked for, over headings `h(t)` fed at 50 Hz for `dur_s`; the share
+    /// of the steps (after the first second) that count as turning.
+    fn turning_share(swing_rad: f64, dur_s: f64, h: impl Fn(f64) -> f64) -> f64 {
+        let mut turn = TurnRate::default();
+        let (mut n, mut on) = (0, 0);
+        for i in 0..(dur_s * 50.0) as usize {
+            let t = i as f64 * 0.02;
+            let (rate, swing) = turn.update(t, h(t), 5.0);
+            if t >= 1.0 {
+                n += 1;
+                on += usize::from(rate.abs() > TURNING_RAD_S && swing >= swing_rad);
+            }
+        }
+        on as f64 / n as f64
+    }
+
+    #[test]
+    fn a_noisy_heading_on_a_straight_road_spikes_the_rate_but_is_no_turn_and_a_real_turn_is() {
+        // A filter's heading on a straight road with noisy reports: it jumps
+        // by up to 0.13 rad at each report (every 0.3 s), within 0.07 rad of 0.
+        let noisy = |t: f64| {
+            let k = (t / 0.3).floor() as i64;
+            0.07 * [0.0, 1.0, -0.5, 0.8, -1.0, 0.3][k.rem_euclid(6) as usize]
+        };
+        assert!(
+            turning_share(0.0, 10.0, noisy) > 0.05,
+            "the rate alone takes the noise for a turn"
+        );
+        assert_eq!(turning_share(0.1, 10.0, noisy), 0.0);
+        // A 90-degree turn at 1 rad/s from t = 1 s on: turning within 0.2 s.
+        let turn = |t: f64| (t - 1.0).clamp(0.0, std::f64::consts::FRAC_PI_2);
+        let mut tr = TurnRate::default();
+        let first = (0..150)
+            .map(|i| i as f64 * 0.02)
+            .find(|&t| {
+                let (rate, swing) = tr.update(t, turn(t), 5.0);
+                rate.abs() > TURNING_RAD_S && swing >= 0.1
+            })
+            .unwrap_or(f64::INFINITY);
+        assert!((1.0..1.2).contains(&first), "turning from {first} s");
     }
 }

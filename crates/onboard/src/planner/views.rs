@@ -6,7 +6,7 @@
 use glam::DVec3;
 
 use crate::follow::FollowFrame;
-use crate::perception::{describe, ObstacleShape, ObstacleView, TrackedObstacle};
+use crate::perception::{describe_with, Grouping, ObstacleShape, ObstacleView, TrackedObstacle};
 use crate::types::VehicleLimits;
 
 /// Whether an obstacle can be described (an exact shape must be valid).
@@ -18,18 +18,20 @@ fn usable(o: &TrackedObstacle) -> bool {
 }
 
 /// The views of `obstacles` from `drone_m` travelling along `frame.e_par`,
-/// grouped and measured with the drone radius and clearance of `limits`.
+/// grouped as `grouping` says and measured with the drone radius and
+/// clearance of `limits`.
 pub fn obstacle_views(
     obstacles: &[TrackedObstacle],
     drone_m: DVec3,
     frame: &FollowFrame,
     limits: &VehicleLimits,
+    grouping: Grouping,
 ) -> Vec<ObstacleView> {
     let (r, d0) = (limits.radius_m, limits.clearance_m);
     if obstacles.iter().all(usable) {
-        describe(obstacles, drone_m, frame, r, d0)
+        describe_with(obstacles, drone_m, frame, r, d0, grouping)
     } else {
         let kept: Vec<TrackedObstacle> = obstacles.iter().filter(|o| usable(o)).cloned().collect();
-        describe(&kept, drone_m, frame, r, d0)
+        describe_with(&kept, drone_m, frame, r, d0, grouping)
     }
 }

@@ -71,7 +71,7 @@ pub(super) fn make_way(
     let (r, d0) = (lim.radius_m, lim.clearance_m);
     let reach = r + d0;
     let mut best: Option<(f64, MakeWay)> = None;
-    for view in obstacle_views(&movers, pos_m, &back, lim) {
+    for view in obstacle_views(&movers, pos_m, &back, lim, p.grouping()) {
         let along_m = (view.nearest_m - pos_m).dot(back.e_par);
         if along_m <= -reach {
             continue; // gone by

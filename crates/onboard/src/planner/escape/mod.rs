@@ -47,8 +47,8 @@ use super::views::obstacle_views;
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
 use crate::follow::FollowFrame;
 use crate::perception::{
-    is_mover, swept_while_passing, Edge, ObstacleShape, ObstacleView, PassPrediction, SideEdges,
-    TrackedObstacle,
+    is_mover, swept_while_passing, Edge, Grouping, ObstacleShape, ObstacleView, PassPrediction,
+    SideEdges, TrackedObstacle,
 };
 use crate::planner::num::{below, positive};
 use crate::trail::{TrackAhead, TRACK_AHEAD_SPACING_M};
@@ -179,6 +179,29 @@ pub struct EscapeParams {
     /// the obstacle of the escape in force nor for one the head-on case has
     /// ahead on the road (false: only the travel axis is braked along).
     pub brake_in_path: bool,
+    /// Climb over what is in the way (our addition): a group's over and
+    /// under edges count only its members that reach across the corridor's
+    /// width ([`crate::perception::Grouping::vertical_in_band`]): a tall
+    /// block beside the road, grouped with a low wall across it, no longer
+    /// makes the wall look too tall to climb, so the side-step round the
+    /// whole group (into the block) is not preferred to the climb (false:
+    /// every member counts).
+    pub climb_what_is_in_the_way: bool,
+    /// No side-step into a face beside (our addition): a side of a view is
+    /// no way past when a part of it lies beside the drone in the way of a
+    /// side-step to that side, nearer than where the view enters the
+    /// corridor ([`crate::perception::Grouping::beside_blocks_side`]): the
+    /// block beside the road that a wall across it meets, or that hides the
+    /// wall's far end, was taken for the wall's edge and stepped into
+    /// (false: a side's far edge is that of its farthest part).
+    pub beside_blocks_side: bool,
+    /// A turn is a swing, not a spike (our addition, docs/method.md): the
+    /// GME counts as turning (the track ahead ends at the trail's newest fix)
+    /// only while its heading also lies this far from its mean over the last
+    /// second (`TURN_MEAN_S`), rad; noisy reports make
+    /// the heading's rate spike on a straight road while the heading stays
+    /// near its mean (0: the rate alone decides).
+    pub turn_swing_rad: f64,
 }
 
 /// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
@@ -226,6 +249,16 @@ pub const CROSSER_ACROSS_MPS: f64 = 1.0;
 /// 7.1 m/s along, 20 degrees, for a mover straight down the road).
 pub const CROSSER_ACROSS_SHARE: f64 = 0.5;
 
+impl EscapeParams {
+    /// How the law's obstacle views group and measure obstacles.
+    pub fn grouping(&self) -> Grouping {
+        Grouping {
+            vertical_in_band: self.climb_what_is_in_the_way,
+            beside_blocks_side: self.beside_blocks_side,
+        }
+    }
+}
+
 impl Default for EscapeParams {
     /// See docs/method.md for where each value comes from.
     fn default() -> Self {
@@ -259,6 +292,9 @@ impl Default for EscapeParams {
             slide_along_face: true,
             pass_behind_crossers: true,
             brake_in_path: true,
+            climb_what_is_in_the_way: true,
+            beside_blocks_side: true,
+            turn_swing_rad: 0.1,
         }
     }
 }
@@ -694,6 +730,10 @@ impl Law for EscapeLaw {
         self.params.trail_from_fixes
     }
 
+    fn turn_swing_rad(&self) -> f64 {
+        self.params.turn_swing_rad
+    }
+
     fn limiter_heading_rad(&self) -> Option<f64> {
         self.path_brake_dir.map(|d| d.y.atan2(d.x))
     }
@@ -732,13 +772,13 @@ impl Law for EscapeLaw {
         } else {
             Cow::Borrowed(input.obstacles)
         };
-        let views = obstacle_views(&obstacles, pos, &frame, lim);
+        let views = obstacle_views(&obstacles, pos, &frame, lim, p.grouping());
         let seen: Vec<Seen<'_>> = views
             .iter()
             .filter_map(|v| Seen::new(v, pos, vel, &frame, r))
             .collect();
         let views_now = match &obstacles {
-            Cow::Owned(_) => obstacle_views(input.obstacles, pos, &frame, lim),
+            Cow::Owned(_) => obstacle_views(input.obstacles, pos, &frame, lim, p.grouping()),
             Cow::Borrowed(_) => Vec::new(),
         };
         let seen_now: Vec<Seen<'_>> = views_now
@@ -1169,7 +1209,7 @@ impl crate::planner::bounds::CheckedParams for EscapeParams {
     /// `urgent_speed_factor` 1 to 10.
     fn check(&self) -> Result<(), String> {
         use crate::planner::bounds::{
-            constant, distance, nested, positive_up_to, speed_gain, time, within,
+            angle, constant, distance, nested, positive_up_to, speed_gain, time, within,
         };
         nested("attraction", self.attraction.check())?;
         nested("repulsion", self.repulsion.check())?;
@@ -1188,7 +1228,8 @@ impl crate::planner::bounds::CheckedParams for EscapeParams {
         time("forget_after_s", self.forget_after_s)?;
         within("decide_within_s", self.decide_within_s, 0.0, 10.0)?;
         within("urgent_speed_factor", self.urgent_speed_factor, 1.0, 10.0)?;
-        distance("road_wait_margin_m", self.road_wait_margin_m)
+        distance("road_wait_margin_m", self.road_wait_margin_m)?;
+        angle("turn_swing_rad", self.turn_swing_rad)
     }
 }
 
