@@ -288,6 +288,23 @@ fn single(
                 }
             });
             let along = |dir: DVec3| (g.support_point(dir, drone_m) - drone_m).dot(frame.e_par);
+            let (along_lo_m, along_hi_m) = (along(-frame.e_par), along(frame.e_par));
+            // A shape wholly to one side beyond w, at the drone's height: its
+            // nearest part along the axis, if beside.
+            let at_height = lo_m.z <= drone_m.z + w && hi_m.z >= drone_m.z - w;
+            let beside_along_m: [f64; 2] = std::array::from_fn(|k| {
+                let near_lateral_m = -edges[1 - k].offset_m;
+                let along_m = along_lo_m.max(-w);
+                let is_beside = grouping.beside_blocks_side
+                    && at_height
+                    && along_hi_m >= -w
+                    && beside(along_m, near_lateral_m, w);
+                if is_beside {
+                    along_m
+                } else {
+                    f64::INFINITY
+                }
+            });
             let nearest_m = g.nearest_point(drone_m);
             Single {
                 nearest_m,
@@ -296,27 +313,14 @@ fn single(
                 edges,
                 lo_m,
                 hi_m,
-                along_lo_m: along(-frame.e_par),
-                along_hi_m: along(frame.e_par),
+                along_lo_m,
+                along_hi_m,
                 under_lo_z_m: lo_m.z,
-                beside_along_m: [f64::INFINITY; 2],
+                beside_along_m,
             }
         }
         ObstacleShape::Points(pts) => points_single(pts, drone_m, frame, w, grouping)?,
     };
-    let mut s = s;
-    if grouping.beside_blocks_side && matches!(o.shape, ObstacleShape::Exact(_)) {
-        // A shape wholly to one side beyond w, at the drone's height: its
-        // nearest part along the axis, if beside.
-        let at_height = s.lo_m.z <= drone_m.z + w && s.hi_m.z >= drone_m.z - w;
-        for k in 0..2 {
-            let near_lateral_m = -s.edges[1 - k].offset_m;
-            let along_m = s.along_lo_m.max(-w);
-            if at_height && s.along_hi_m >= -w && beside(along_m, near_lateral_m, w) {
-                s.beside_along_m[k] = along_m;
-            }
-        }
-    }
     let finite = s.nearest_m.is_finite()
         && s.d1_m.is_finite()
         && !s.a_m.is_nan()
