@@ -118,8 +118,8 @@ pub fn describe(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Grouping {
     /// A group's over and under edges count only the members that reach
-    /// across the corridor's width (laterally within `w` of the travel line,
-    /// at any height; all members when none does): a tall member beside the
+    /// within twice the corridor's half-width of the travel line (laterally
+    /// within `2 w`, at any height; all members when none does): a tall member beside the
     /// road, grouped with a low wall across it, does not make the wall too
     /// tall to climb. For a point cluster the same holds of its points.
     /// Default false: every member counts, as for the sides.
@@ -333,6 +333,20 @@ fn single(
     finite.then_some(s)
 }
 
+/// The band whose parts count for a view's top and bottom
+/// ([`Grouping::vertical_in_band`]) is this many times the corridor's
+/// half-width `w` either side of the travel line: a pole just outside the
+/// corridor, that the drone drifting aside while it climbs could meet, still
+/// counts (with the corridor's own width the top of a short pole in it,
+/// beside a taller one, changed with every metre the drone moved sideways,
+/// and the side chosen with it: three `forest` runs at 15 m/s lost).
+const VERTICAL_BAND_PER_W: f64 = 2.0;
+
+/// The half-width of that band, m.
+fn band_m(w: f64) -> f64 {
+    VERTICAL_BAND_PER_W * w
+}
+
 /// A surface this much nearer along the axis than the corridor entry comes
 /// toward the drone beside the corridor, m (above the lidar's range noise).
 const BESIDE_NEARER_M: f64 = 0.5;
@@ -350,9 +364,9 @@ fn beside(along_m: f64, lateral_m: f64, w: f64) -> bool {
 /// [`single`] for a point cluster, in two passes over its points: the
 /// nearest point, the corridor entry, the bounds and the largest offset to
 /// each side (over all points and over those not cut; over and under, with
-/// `grouping.vertical_in_band`, over the points within the corridor's
-/// width where there are any); then, for each side, of the points that tie
-/// for it the one nearest to the drone; with `grouping.beside_blocks_side`,
+/// `grouping.vertical_in_band`, over the points laterally within `2 w` of
+/// the travel line where there are any); then, for each side, of the points
+/// that tie for it the one nearest to the drone; with `grouping.beside_blocks_side`,
 /// the nearest along the axis of the points beside the drone to the left
 /// and to the right ([`beside`], at the drone's height).
 fn points_single(
@@ -406,7 +420,7 @@ fn points_single(
                 }
             }
         }
-        if r.y.abs() <= w {
+        if r.y.abs() <= band_m(w) {
             band_lo_z = band_lo_z.min(p.pos_m.z);
             for k in 0..2 {
                 band_all[k] = band_all[k].max(side[2 + k]);
@@ -422,7 +436,8 @@ fn points_single(
         max_known[2..].copy_from_slice(&band_known);
         under_lo_z = band_lo_z;
     }
-    let in_band = |r: DVec3| !grouping.vertical_in_band || !band_lo_z.is_finite() || r.y.abs() <= w;
+    let in_band =
+        |r: DVec3| !grouping.vertical_in_band || !band_lo_z.is_finite() || r.y.abs() <= band_m(w);
     let mut best = [(f64::INFINITY, 0.0f64); 4]; // (distance^2, along) of the tie-break point
     for p in pts {
         let rel = p.pos_m - drone_m;
@@ -467,7 +482,8 @@ fn group_view(
     let mut a_m = f64::INFINITY;
     let mut vel_mps = DVec3::ZERO;
     // Laterally within w of the travel line (an extent cut by the sensor counts).
-    let in_band = |s: &Single| !(s.edges[0].offset_m < -w || s.edges[1].offset_m < -w);
+    let in_band =
+        |s: &Single| !(s.edges[0].offset_m < -band_m(w) || s.edges[1].offset_m < -band_m(w));
     let vertical: Vec<usize> =
         if grouping.vertical_in_band && members.iter().any(|&k| in_band(&singles[k].1)) {
             members
