@@ -489,17 +489,19 @@ fn waiting_for_the_road_a_left_turn_before_a_block_at_the_road_end_is_flown() {
     );
 }
 
-/// One setting away, the side-step starts when due, before the GME has
-/// turned, and goes right, away from the turn: the drone is carried more
-/// than 12 m off the road (15.8 m here, 7.3 m with the wait). It is no longer
-/// carried into the block (as it was before the track's direction was taken
-/// from the drone's place forward): pulled down the new road, it flies the
-/// turn.
+/// Without the wait (and with the block's top measured over the whole view,
+/// as before `climb_what_is_in_the_way`: with it the drone climbs the block
+/// instead, 9.8 m up and 6.0 m to the right), the side-step starts when due,
+/// before the GME has turned, and goes right, away from the turn: the drone
+/// is carried more than 12 m off the road (15.8 m here, 7.3 m with the
+/// wait). It is no longer carried into the block (as it was before the
+/// track's direction was taken from the drone's place forward): pulled down
+/// the new road, it flies the turn.
 #[test]
 fn without_waiting_for_the_road_the_side_step_before_the_turn_carries_the_drone_far_off_the_road() {
     let (_, m) = fly_with_setting(
         "tests/t-junction-left-end-block-8mps.toml",
-        "wait_for_the_road = false",
+        "wait_for_the_road = false\nclimb_what_is_in_the_way = false",
     );
     assert!(
         m.max_right_offset_m > 12.0,
@@ -605,14 +607,18 @@ fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
     assert_escape_completes("tests/fast-crosser-during-side-step-5mps.toml", 0.8);
 }
 
-/// Two settings away, the side's direction of the new road's frame pushes
-/// the drone into the block's face. Either addition alone keeps it clear:
-/// the slide (the test above), or braking for the face in its path (below).
+/// Two settings away (and without the two group measures that came after
+/// them, `beside_blocks_side` and `climb_what_is_in_the_way`, either of
+/// which now also keeps it clear), the side's direction of the new road's
+/// frame pushes the drone into the block's face. Either addition alone keeps
+/// it clear: the slide (the test above), or braking for the face in its
+/// path (below).
 #[test]
 fn without_sliding_along_the_face_or_braking_for_it_the_drone_is_pushed_into_the_end_block() {
     assert_hit_with_setting(
         "tests/t-junction-right-wrong-side-10mps.toml",
-        "slide_along_face = false\nbrake_in_path = false",
+        "slide_along_face = false\nbrake_in_path = false\n\
+         beside_blocks_side = false\nclimb_what_is_in_the_way = false",
     );
 }
 
