@@ -40,9 +40,6 @@ struct Single {
     edges: [RawEdge; 4],
     lo_m: DVec3,
     hi_m: DVec3,
-    /// The nearest and farthest along the axis of any part, from the drone's centre, m.
-    along_lo_m: f64,
-    along_hi_m: f64,
     /// The lowest part counted for passing under, m (world z).
     under_lo_z_m: f64,
     /// Left, right: the nearest along the axis of its parts that lie beside
@@ -313,8 +310,6 @@ fn single(
                 edges,
                 lo_m,
                 hi_m,
-                along_lo_m,
-                along_hi_m,
                 under_lo_z_m: lo_m.z,
                 beside_along_m,
             }
@@ -325,8 +320,6 @@ fn single(
         && s.d1_m.is_finite()
         && !s.a_m.is_nan()
         && !s.under_lo_z_m.is_nan()
-        && !s.along_lo_m.is_nan()
-        && !s.along_hi_m.is_nan()
         && s.edges
             .iter()
             .all(|e| e.offset_m.is_finite() && e.along_m.is_finite());
@@ -383,11 +376,10 @@ fn points_single(
     let mut a_m = f64::INFINITY;
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let (mut along_lo, mut along_hi) = (f64::INFINITY, f64::NEG_INFINITY);
     // left, right, over, under
     let mut max_all = [f64::NEG_INFINITY; 4];
     let mut max_known = [f64::NEG_INFINITY; 4];
-    // over and under of the points within the corridor's width (all, known)
+    // over and under of the points within 2 w of the travel line (all, known)
     let mut band_all = [f64::NEG_INFINITY; 2];
     let mut band_known = [f64::NEG_INFINITY; 2];
     let mut band_lo_z = f64::INFINITY;
@@ -401,8 +393,6 @@ fn points_single(
         lo = lo.min(p.pos_m);
         hi = hi.max(p.pos_m);
         let r = frame.to_frame(rel);
-        along_lo = along_lo.min(r.x);
-        along_hi = along_hi.max(r.x);
         if r.x >= 0.0 && r.y.abs() <= w && r.z.abs() <= w {
             a_m = a_m.min(r.x);
         }
@@ -420,7 +410,7 @@ fn points_single(
                 }
             }
         }
-        if r.y.abs() <= band_m(w) {
+        if grouping.vertical_in_band && r.y.abs() <= band_m(w) {
             band_lo_z = band_lo_z.min(p.pos_m.z);
             for k in 0..2 {
                 band_all[k] = band_all[k].max(side[2 + k]);
@@ -462,8 +452,6 @@ fn points_single(
         edges,
         lo_m: lo,
         hi_m: hi,
-        along_lo_m: along_lo,
-        along_hi_m: along_hi,
         under_lo_z_m: under_lo_z,
         beside_along_m: beside_along,
     })
@@ -481,7 +469,7 @@ fn group_view(
     let mut nearest = &singles[members[0]].1;
     let mut a_m = f64::INFINITY;
     let mut vel_mps = DVec3::ZERO;
-    // Laterally within w of the travel line (an extent cut by the sensor counts).
+    // Laterally within 2 w of the travel line (an extent cut by the sensor counts).
     let in_band =
         |s: &Single| !(s.edges[0].offset_m < -band_m(w) || s.edges[1].offset_m < -band_m(w));
     let vertical: Vec<usize> =
