@@ -688,3 +688,34 @@ fn without_either_the_side_step_goes_into_the_block_beside() {
         "climb_what_is_in_the_way = false\nbeside_blocks_side = false",
     );
 }
+
+/// A pair too narrow to pass keeping d0, met in the catch-up after the climb
+/// at 23 m/s (`pairs` seed 103 at 20 m/s): the drone can neither stop short
+/// of it nor go round it in time, so it flies through the 2.18 m passage
+/// between the two cylinders (`thread_narrow_passage`), keeping the 0.4 m it
+/// asks for from each.
+#[test]
+fn a_pair_that_can_neither_be_stopped_for_nor_rounded_is_flown_through_its_passage() {
+    let m = fly(
+        &load("tests/pair-narrow-passage-20mps.toml"),
+        PlannerKind::Escape,
+    );
+    assert!(m.completed, "outcome {}", m.outcome);
+    for o in &m.obstacles[..2] {
+        assert!(
+            o.min_clearance_m >= 0.7,
+            "clearance {:.2} m",
+            o.min_clearance_m
+        );
+    }
+}
+
+/// The same without the passage: the side-step round the 40 m group is
+/// tried, too late, and the drone meets a cylinder.
+#[test]
+fn without_the_passage_the_side_step_round_the_pair_meets_it() {
+    assert_hit_with_setting(
+        "tests/pair-narrow-passage-20mps.toml",
+        "thread_narrow_passage = false",
+    );
+}

@@ -125,8 +125,9 @@ pub enum Variant {
 /// (unused without `follow_track`) laid from the extrapolated estimate, a
 /// face beside the drone counted by the side-step's braking as one ahead,
 /// a group's top and bottom and its sides' far edges over every member and
-/// point, the turn rate alone deciding that the GME turns.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 16] = [
+/// point, the turn rate alone deciding that the GME turns, no flight through a
+/// group's narrow passage.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 17] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -143,6 +144,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 16] = [
     ("climb_what_is_in_the_way", AsPublishedValue::Flag(false)),
     ("beside_blocks_side", AsPublishedValue::Flag(false)),
     ("turn_swing_rad", AsPublishedValue::Number(0.0)),
+    ("thread_narrow_passage", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -318,7 +320,11 @@ mod tests {
         assert_eq!(t["slide_along_face"], toml::Value::Boolean(false));
         assert_eq!(t["pass_behind_crossers"], toml::Value::Boolean(false));
         assert_eq!(t["brake_in_path"], toml::Value::Boolean(false));
-        for key in ["climb_what_is_in_the_way", "beside_blocks_side"] {
+        for key in [
+            "climb_what_is_in_the_way",
+            "beside_blocks_side",
+            "thread_narrow_passage",
+        ] {
             assert_eq!(t[key], toml::Value::Boolean(false), "{key}");
         }
         assert_eq!(t["turn_swing_rad"], toml::Value::Float(0.0));

@@ -6,7 +6,7 @@ use std::f64::consts::FRAC_PI_2;
 use glam::{DVec2, DVec3};
 
 use super::obstacle::SUPPORT_TIE_M;
-use super::view::{Edge, ObstacleView, SideEdges};
+use super::view::{Edge, ObstacleView, Passage, SideEdges};
 use super::{ObstacleShape, SurfacePoint, TrackedObstacle};
 use crate::follow::FollowFrame;
 use crate::geometry::Geometry;
@@ -577,7 +577,51 @@ fn group_view(
             under: seen_under,
         },
         vel_mps,
+        passage: passage(singles, members),
     }
+}
+
+/// The passage between a group's members whose middle lies nearest to the
+/// travel line ([`Passage`]): the members' lateral extents, `[-right,
+/// left]` (unbounded on a side whose edge the sensor cut), merged; `None`
+/// for fewer than two members or where they leave no gap between them.
+fn passage(singles: &[(usize, Single)], members: &[usize]) -> Option<Passage> {
+    if members.len() < 2 {
+        return None;
+    }
+    let mut spans: Vec<(f64, f64)> = members
+        .iter()
+        .map(|&k| {
+            let e = &singles[k].1.edges;
+            let lo = if e[1].cut {
+                f64::NEG_INFINITY
+            } else {
+                -e[1].offset_m
+            };
+            let hi = if e[0].cut {
+                f64::INFINITY
+            } else {
+                e[0].offset_m
+            };
+            (lo, hi)
+        })
+        .collect();
+    spans.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<Passage> = None;
+    let mut reach_hi = spans[0].1;
+    for &(lo, hi) in &spans[1..] {
+        if lo > reach_hi {
+            let p = Passage {
+                right_m: reach_hi,
+                left_m: lo,
+            };
+            if best.is_none_or(|b| p.middle_m().abs() < b.middle_m().abs()) {
+                best = Some(p);
+            }
+        }
+        reach_hi = reach_hi.max(hi);
+    }
+    best
 }
 
 /// Along-axis entry of an exact shape into the corridor ahead (see

@@ -78,7 +78,7 @@ pub struct ExactObstacle {
 }
 
 mod view;
-pub use view::{Edge, ObstacleView, SideEdges};
+pub use view::{Edge, ObstacleView, Passage, SideEdges};
 
 /// A surface point of a perceived obstacle.
 #[derive(Debug, Clone, Copy, PartialEq)]

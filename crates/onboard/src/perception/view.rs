@@ -27,6 +27,32 @@ pub struct SideEdges {
     pub under: Edge,
 }
 
+/// A straight passage along the travel axis between the members of a group
+/// (narrower than the corridor, or the members would not be grouped): the
+/// lateral offsets of its two walls from the drone's centre, toward
+/// `+e_perp` (left), m; `right_m < left_m`. Measured on the members' whole
+/// lateral extents, so that no part of any member, at any height, lies
+/// between the two.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Passage {
+    /// The right wall: the largest left offset of the members to the right, m.
+    pub right_m: f64,
+    /// The left wall: the smallest left offset of the members to the left, m.
+    pub left_m: f64,
+}
+
+impl Passage {
+    /// The width between the walls, m.
+    pub fn width_m(&self) -> f64 {
+        self.left_m - self.right_m
+    }
+
+    /// The offset of its middle toward the left from the drone's centre, m.
+    pub fn middle_m(&self) -> f64 {
+        0.5 * (self.left_m + self.right_m)
+    }
+}
+
 /// One obstacle, or a group of obstacles closer together than the drone can
 /// pass between, as the escape force sees it.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,4 +78,8 @@ pub struct ObstacleView {
     pub seen_edges: SideEdges,
     /// Velocity of the obstacle (or the group's fastest member), m/s.
     pub vel_mps: DVec3,
+    /// Of a group, the passage between its members whose middle lies
+    /// nearest to the travel line, where one exists and both its walls are
+    /// seen (`None` for a single obstacle).
+    pub passage: Option<Passage>,
 }

@@ -8,7 +8,7 @@
 //! `brake_lag_s` (longer for a step larger than the acceleration allows).
 
 use super::cases::head_on_mps;
-use super::side::{is_horizontal, side_speed};
+use super::side::{fastest_side_speed, side_speed};
 use super::timing::{lag_time_constant_s, setpoint_to_cover_mps, speed_cap_mps, time_to_cover_s};
 use super::EscapeParams;
 use crate::planner::num::positive;
@@ -76,13 +76,7 @@ pub(super) fn head_on_step(
     } else {
         f64::INFINITY
     };
-    let v_max = if is_horizontal(st.side) {
-        (p.urgent_speed_factor * v_s)
-            .min(lim.max_speed_mps)
-            .max(v_s)
-    } else {
-        v_s
-    };
+    let (v_max, _) = fastest_side_speed(lim, p, st.side);
     let u = if st.side_speed_mps.is_finite() {
         st.side_speed_mps
     } else {

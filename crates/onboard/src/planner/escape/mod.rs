@@ -13,6 +13,7 @@
 mod cases;
 mod head_on;
 mod make_way;
+mod passage;
 mod path_brake;
 mod side;
 mod timing;
@@ -34,6 +35,10 @@ use serde::Deserialize;
 
 use head_on::{head_on_step, HeadOnState};
 use make_way::make_way;
+use passage::{
+    can_thread, in_room, member_repulsion_mps, quickest_round_s, time_to_face_braking_s,
+    toward_middle_mps,
+};
 use path_brake::path_hit_m;
 
 use super::attraction::{attraction, AttractionGains, Gates};
@@ -202,6 +207,18 @@ pub struct EscapeParams {
     /// the heading's rate spike on a straight road while the heading stays
     /// near its mean (0: the rate alone decides).
     pub turn_swing_rad: f64,
+    /// Through a narrow passage as the last resort (our addition): where the
+    /// drone can neither stop short of a group nor go round it in time (on
+    /// any side, at the urgent side-step speed), and a straight passage
+    /// between its members ([`crate::perception::Passage`]) leaves at least
+    /// `passage_clearance_m` to either side of the drone's sphere, the
+    /// drone steers to the passage's middle and flies through, repelled by
+    /// each member (false: the side-step round the group is tried, and the
+    /// drone meets the group's face).
+    pub thread_narrow_passage: bool,
+    /// The least clearance from each wall of such a passage, m (below d0:
+    /// a passage at least d0 wide on each side is no narrow one).
+    pub passage_clearance_m: f64,
 }
 
 /// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
@@ -295,6 +312,8 @@ impl Default for EscapeParams {
             climb_what_is_in_the_way: true,
             beside_blocks_side: true,
             turn_swing_rad: 0.1,
+            thread_narrow_passage: true,
+            passage_clearance_m: 0.4,
         }
     }
 }
@@ -319,6 +338,10 @@ struct ActiveEscape {
     /// Since when the speed along the travel axis has been held for an
     /// overshoot past the goal line, s (`None`: not held).
     hold_since_t_s: Option<f64>,
+    /// Through the group's narrow passage (`thread_narrow_passage`): the
+    /// goal point is the passage's middle, `dir_world` the follow frame's
+    /// left when it began, and `side` the side of the middle then.
+    through: bool,
 }
 
 /// A view whose side-step is due while a side that might be quicker than the
@@ -663,6 +686,15 @@ fn switch_if_clearly_quicker(
     }
 }
 
+/// The side of a left offset: left when positive or zero, else right.
+fn left_or_right(offset_m: f64) -> Side {
+    if offset_m >= 0.0 {
+        Side::Left
+    } else {
+        Side::Right
+    }
+}
+
 /// The most a drone may close on a face for the face to count as beside it, m/s.
 pub const BESIDE_CLOSING_MPS: f64 = 1.0;
 
@@ -800,6 +832,25 @@ impl Law for EscapeLaw {
                 + s.closing_par_mps * s.closing_par_mps / (2.0 * decel.max(1e-3))
         };
         let within_stop = |s: &Seen<'_>| s.view.a_m - r <= committed_m(s) + d0;
+        // The last resort: no stop short of it and no way round it in time,
+        // but a passage through it: the middle of that passage (left offset, m).
+        // Stopping and the time to the face are judged at the vehicle's whole
+        // acceleration and no lag, going round at the urgent side-step speed
+        // (the most in their favour), before the passage is taken.
+        let last_resort = |s: &Seen<'_>, edges: &SideEdges, seen_edges: &SideEdges| {
+            if !p.thread_narrow_passage || s.moving || !s.ahead_in_corridor() {
+                return None;
+            }
+            let pass = s.view.passage?;
+            let t_face =
+                time_to_face_braking_s(s.view.a_m - r, s.closing_par_mps, lim.max_accel_mps2);
+            if !t_face.is_finite()
+                || quickest_round_s(edges, seen_edges, pos.z, vel, &frame, lim, &p) <= t_face
+            {
+                return None;
+            }
+            can_thread(&pass, vel, &frame, t_face, lim, &p).then(|| pass.middle_m())
+        };
         // An escape for a view that the road turned away from (it no longer meets
         // the track ahead, and it is not within the stopping distance) is over.
         if let Some(i) = active_idx {
@@ -826,7 +877,8 @@ impl Law for EscapeLaw {
         }
         // 2. A head-on escape whose time has come (the nearest in time).
         let active_t = active_idx.map_or(f64::INFINITY, |i| seen[i].time_to_reach_s(r));
-        let mut due: Option<(usize, Side, f64)> = None;
+        // (view, side, time to reach it, the middle of its passage if through it)
+        let mut due: Option<(usize, Side, f64, Option<f64>)> = None;
         let mut no_side_stop: Vec<usize> = Vec::new();
         let t_now = input.t_s;
         for (i, s) in seen.iter().enumerate() {
@@ -850,6 +902,12 @@ impl Law for EscapeLaw {
             } else {
                 (s.view.edges, s.view.seen_edges)
             };
+            if let Some(mid) = last_resort(s, &edges, &seen_edges) {
+                if t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
+                    due = Some((i, left_or_right(mid), t_reach, Some(mid)));
+                }
+                continue;
+            }
             let choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
             let Some(opt) = choice.best else {
                 no_side_stop.push(i);
@@ -885,31 +943,48 @@ impl Law for EscapeLaw {
                 continue;
             }
             if t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
-                due = Some((i, opt.side, t_reach));
+                due = Some((i, opt.side, t_reach, None));
             }
         }
         self.waiting
             .retain(|w| below(t_now - w.last_t_s, p.forget_after_s));
-        if let Some((i, side, _)) = due {
+        if let Some((i, side, _, mid)) = due {
             self.waiting
                 .retain(|w| !overlaps(&w.members, &seen[i].view.members));
             self.active = Some(ActiveEscape {
                 members: seen[i].view.members.clone(),
                 side,
                 last_seen_t_s: input.t_s,
-                goal_point_m: None,
+                goal_point_m: mid.map(|m| pos + frame.e_perp * m),
                 last_nearest_m: seen[i].view.nearest_m,
-                dir_world: side_dir(&frame, side),
+                dir_world: if mid.is_some() {
+                    frame.e_perp
+                } else {
+                    side_dir(&frame, side)
+                },
                 hold_since_t_s: None,
+                through: mid.is_some(),
             });
             active_idx = Some(i);
+        } else if let (Some(act), Some(i)) = (self.active.as_mut(), active_idx) {
+            // A side-step in force that can no longer make it goes through.
+            let sv = &seen[i];
+            if !act.through {
+                if let Some(mid) = last_resort(sv, &sv.view.edges, &sv.view.seen_edges) {
+                    act.through = true;
+                    act.side = left_or_right(mid);
+                    act.dir_world = frame.e_perp;
+                    act.goal_point_m = Some(pos + frame.e_perp * mid);
+                    act.hold_since_t_s = None;
+                }
+            }
         }
 
         // 2b. A side newly seen to be clearly quicker than the one in force takes over.
         if p.decide_at_first_sight {
             if let (Some(act), Some(i)) = (self.active.as_mut(), active_idx) {
                 let sv = &seen[i];
-                if sv.ahead_in_corridor() {
+                if sv.ahead_in_corridor() && !act.through {
                     switch_if_clearly_quicker(act, sv.view, pos, vel, &frame, lim, &p);
                 }
             }
@@ -931,7 +1006,27 @@ impl Law for EscapeLaw {
         self.urgency = 1.0;
         let mut hold_along_mps: Option<f64> = None;
 
-        if let Some(act) = self.active.as_mut() {
+        if let Some(act) = self.active.as_mut().filter(|a| a.through) {
+            // Through the passage: to its middle, two-sided, no braking for it.
+            if let Some(pass) = active_idx.and_then(|i| seen[i].view.passage) {
+                act.goal_point_m = Some(pos + frame.e_perp * pass.middle_m());
+            }
+            let offset_m = act
+                .goal_point_m
+                .map_or(0.0, |g| (g - pos).dot(act.dir_world));
+            fs += act.dir_world * toward_middle_mps(offset_m, lim, &p);
+            // Not speeding up along the axis while still outside the room:
+            // the tilt goes to the sideways move.
+            if active_idx
+                .and_then(|i| seen[i].view.passage)
+                .is_some_and(|pass| !in_room(&pass, lim, &p))
+            {
+                hold_along_mps = Some(vel.dot(frame.e_par));
+            }
+            gates.perp = true;
+            case = EscapeCase::HeadOn;
+            case_side = act.side;
+        } else if let Some(act) = self.active.as_mut() {
             let s = active_idx.map(|i| &seen[i]);
             let side = act.side;
             // Along the track the side keeps its world direction; on the
@@ -1099,7 +1194,12 @@ impl Law for EscapeLaw {
             Cow::Owned(_) => &seen_now,
             Cow::Borrowed(_) => &seen,
         };
+        let through = self.active.as_ref().filter(|a| a.through);
         for s in repelled {
+            if through.is_some_and(|a| overlaps(&a.members, &s.view.members)) {
+                fr += member_repulsion_mps(s.view, input.obstacles, pos, vel, frame.e_par, lim, &p);
+                continue;
+            }
             let m = repulsion_magnitude_mps(s.clear_m, d0, s.closing_mps, &p.repulsion);
             if m > 0.0 {
                 fr += away_unit(pos, s.view.nearest_m, -frame.e_par) * m;
@@ -1229,7 +1329,8 @@ impl crate::planner::bounds::CheckedParams for EscapeParams {
         within("decide_within_s", self.decide_within_s, 0.0, 10.0)?;
         within("urgent_speed_factor", self.urgent_speed_factor, 1.0, 10.0)?;
         distance("road_wait_margin_m", self.road_wait_margin_m)?;
-        angle("turn_swing_rad", self.turn_swing_rad)
+        angle("turn_swing_rad", self.turn_swing_rad)?;
+        distance("passage_clearance_m", self.passage_clearance_m)
     }
 }
 
@@ -1257,6 +1358,7 @@ mod tests {
             edges,
             seen_edges: edges,
             vel_mps,
+            passage: None,
         }
     }
 

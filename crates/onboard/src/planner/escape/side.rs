@@ -4,6 +4,7 @@
 use glam::DVec3;
 
 use super::timing::side_step_time_s;
+use super::EscapeParams;
 use crate::follow::FollowFrame;
 use crate::perception::{Edge, SideEdges};
 use crate::planner::limiter::VERTICAL_ACCEL_MPS2;
@@ -194,5 +195,21 @@ pub fn choose_side_seen(
     SideChoice {
         best,
         unknown_lower_bound_s: lower,
+    }
+}
+
+/// The fastest the drone may go toward `side` and the acceleration it
+/// counts on there: the urgent side-step's speed (`urgent_speed_factor`
+/// V_m, at most the speed limit) horizontally, the climb or descent speed
+/// (PX4's hard limits) vertically; (m/s, m/s^2).
+pub(super) fn fastest_side_speed(lim: &VehicleLimits, p: &EscapeParams, side: Side) -> (f64, f64) {
+    let (v_s, accel) = side_speed(lim, side);
+    if is_horizontal(side) {
+        let v = (p.urgent_speed_factor * v_s)
+            .min(lim.max_speed_mps)
+            .max(v_s);
+        (v, accel)
+    } else {
+        (v_s, accel)
     }
 }
