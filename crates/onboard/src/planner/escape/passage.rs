@@ -18,8 +18,10 @@ use crate::types::VehicleLimits;
 
 /// The gain of the sideways setpoint toward the passage's middle, 1/s: with
 /// the vehicle's velocity lagging its setpoint by about 0.5 s the loop is
-/// damped at 0.7 (2 /s overshot by a sixth of the step).
-pub(super) const PASSAGE_GAIN_PER_S: f64 = 1.0;
+/// damped at 0.58 (2 /s overshot by a sixth of the step, out of a narrow
+/// room; 1 /s took 1.7 s to bring the drone 1.7 m, and `pairs` at 15 and
+/// 20 m/s lost 1 and 6 runs of 200 that 1.5 /s completes).
+pub(super) const PASSAGE_GAIN_PER_S: f64 = 1.5;
 
 /// The shortest time any side of a view could be cleared in, from the
 /// drone's present velocity and at the fastest side-step
@@ -224,18 +226,18 @@ mod tests {
             left_m: 0.65,
         };
         assert!(!can_thread(&narrow, still, &frame, 10.0, &lim, &p));
-        // The middle 2 m to the left, 0.3 m of room: 1.7 m to go at 1 /s
-        // through a 0.5 s lag, 1.7 s, and the 0.5 s margin.
+        // The middle 2 m to the left, 0.3 m of room: 1.7 m to go at 1.5 /s
+        // through a 0.5 s lag, 1.25 s, and the 0.5 s margin.
         let off = Passage {
             right_m: 1.0,
             left_m: 3.0,
         };
-        assert!(can_thread(&off, still, &frame, 2.3, &lim, &p));
-        assert!(!can_thread(&off, still, &frame, 2.1, &lim, &p));
-        // Moving left at 2 m/s toward it: in 1.15 s.
-        let toward = DVec3::new(20.0, 2.0, 0.0);
-        assert!(can_thread(&off, toward, &frame, 1.7, &lim, &p));
+        assert!(can_thread(&off, still, &frame, 1.8, &lim, &p));
         assert!(!can_thread(&off, still, &frame, 1.7, &lim, &p));
+        // Moving left at 2 m/s toward it: in 0.85 s.
+        let toward = DVec3::new(20.0, 2.0, 0.0);
+        assert!(can_thread(&off, toward, &frame, 1.4, &lim, &p));
+        assert!(!can_thread(&off, still, &frame, 1.4, &lim, &p));
         // Moving left at 4 m/s toward a middle 0.3 m off: carried past the
         // room's far side.
         let near = Passage {
@@ -275,8 +277,8 @@ mod tests {
     fn the_setpoint_to_the_middle_is_proportional_and_bounded() {
         let lim = VehicleLimits::default();
         let p = EscapeParams::default();
-        assert!((toward_middle_mps(0.5, &lim, &p) - 0.5).abs() < 1e-12);
-        assert!((toward_middle_mps(-0.5, &lim, &p) + 0.5).abs() < 1e-12);
+        assert!((toward_middle_mps(0.5, &lim, &p) - 0.75).abs() < 1e-12);
+        assert!((toward_middle_mps(-0.5, &lim, &p) + 0.75).abs() < 1e-12);
         assert_eq!(toward_middle_mps(100.0, &lim, &p), 10.0);
         assert_eq!(toward_middle_mps(f64::NEG_INFINITY, &lim, &p), -10.0);
     }
