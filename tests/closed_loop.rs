@@ -696,18 +696,8 @@ fn without_either_the_side_step_goes_into_the_block_beside() {
 /// asks for from each.
 #[test]
 fn a_pair_that_can_neither_be_stopped_for_nor_rounded_is_flown_through_its_passage() {
-    let m = fly(
-        &load("tests/pair-narrow-passage-20mps.toml"),
-        PlannerKind::Escape,
-    );
-    assert!(m.completed, "outcome {}", m.outcome);
-    for o in &m.obstacles[..2] {
-        assert!(
-            o.min_clearance_m >= 0.7,
-            "clearance {:.2} m",
-            o.min_clearance_m
-        );
-    }
+    // d0 = 1 m: at least 0.7 m from both cylinders (0.77 and 0.82 m flown).
+    assert_escape_completes("tests/pair-narrow-passage-20mps.toml", 0.7);
 }
 
 /// The same without the passage: the side-step round the 40 m group is

@@ -1008,7 +1008,8 @@ impl Law for EscapeLaw {
 
         if let Some(act) = self.active.as_mut().filter(|a| a.through) {
             // Through the passage: to its middle, two-sided, no braking for it.
-            if let Some(pass) = active_idx.and_then(|i| seen[i].view.passage) {
+            let passage = active_idx.and_then(|i| seen[i].view.passage);
+            if let Some(pass) = passage {
                 act.goal_point_m = Some(pos + frame.e_perp * pass.middle_m());
             }
             let offset_m = act
@@ -1017,10 +1018,7 @@ impl Law for EscapeLaw {
             fs += act.dir_world * toward_middle_mps(offset_m, lim, &p);
             // Not speeding up along the axis while still outside the room:
             // the tilt goes to the sideways move.
-            if active_idx
-                .and_then(|i| seen[i].view.passage)
-                .is_some_and(|pass| !in_room(&pass, lim, &p))
-            {
+            if passage.is_some_and(|pass| !in_room(&pass, lim, &p)) {
                 hold_along_mps = Some(vel.dot(frame.e_par));
             }
             gates.perp = true;

@@ -106,7 +106,7 @@ pub(super) fn can_thread(
     lim: &VehicleLimits,
     p: &EscapeParams,
 ) -> bool {
-    let room_m = 0.5 * passage.width_m() - lim.radius_m - p.passage_clearance_m;
+    let room_m = room_m(passage, lim, p);
     let (_, accel) = fastest_mps(lim, p, Side::Left);
     let mut w = vel_mps.dot(frame.e_perp);
     if below(room_m, 0.0)
@@ -140,11 +140,16 @@ pub(super) fn can_thread(
     inside_since.is_some_and(|t_in| t_in + PASSAGE_MARGIN_S <= t_reach_s)
 }
 
-/// Whether the drone's centre (at 0) lies in the room of `passage`: at least
-/// `p.passage_clearance_m` of clearance from both walls.
+/// How far off the middle of `passage` the drone's centre may be and keep
+/// `p.passage_clearance_m` from both walls (the room), m; negative where the
+/// passage is too narrow.
+fn room_m(passage: &Passage, lim: &VehicleLimits, p: &EscapeParams) -> f64 {
+    0.5 * passage.width_m() - lim.radius_m - p.passage_clearance_m
+}
+
+/// Whether the drone's centre (at 0) lies in the room of `passage`.
 pub(super) fn in_room(passage: &Passage, lim: &VehicleLimits, p: &EscapeParams) -> bool {
-    let room_m = 0.5 * passage.width_m() - lim.radius_m - p.passage_clearance_m;
-    passage.middle_m().abs() <= room_m
+    passage.middle_m().abs() <= room_m(passage, lim, p)
 }
 
 /// The sideways setpoint toward the passage's middle, `offset_m` toward
@@ -173,17 +178,10 @@ pub(super) fn member_repulsion_mps(
 ) -> DVec3 {
     let mut f = DVec3::ZERO;
     for o in obstacles.iter().filter(|o| view.members.contains(&o.id)) {
-        let nearest = match &o.shape {
-            ObstacleShape::Exact(g) => g.nearest_point(pos_m),
-            ObstacleShape::Points(pts) => match pts.iter().map(|s| s.pos_m).min_by(|a, b| {
-                (*a - pos_m)
-                    .length_squared()
-                    .total_cmp(&(*b - pos_m).length_squared())
-            }) {
-                Some(q) => q,
-                None => continue,
-            },
-        };
+        if matches!(&o.shape, ObstacleShape::Points(pts) if pts.is_empty()) {
+            continue;
+        }
+        let nearest = o.nearest_point(pos_m);
         if !nearest.is_finite() {
             continue;
         }
