@@ -607,9 +607,10 @@ fn a_side_step_does_not_slide_along_a_crossers_predicted_path() {
     assert_escape_completes("tests/fast-crosser-during-side-step-5mps.toml", 0.8);
 }
 
-/// Two settings away (and without the two group measures that came after
-/// them, `beside_blocks_side` and `climb_what_is_in_the_way`, either of
-/// which now also keeps it clear), the side's direction of the new road's
+/// Two settings away (and without the measures that came after them, the
+/// group's `beside_blocks_side` and `climb_what_is_in_the_way` and
+/// `round_toward_road`, each of which now also keeps it clear), the side's
+/// direction of the new road's
 /// frame pushes the drone into the block's face. Either addition alone keeps
 /// it clear: the slide (the test above), or braking for the face in its
 /// path (below).
@@ -618,7 +619,8 @@ fn without_sliding_along_the_face_or_braking_for_it_the_drone_is_pushed_into_the
     assert_hit_with_setting(
         "tests/t-junction-right-wrong-side-10mps.toml",
         "slide_along_face = false\nbrake_in_path = false\n\
-         beside_blocks_side = false\nclimb_what_is_in_the_way = false",
+         beside_blocks_side = false\nclimb_what_is_in_the_way = false\n\
+         round_toward_road = false",
     );
 }
 
@@ -708,4 +710,24 @@ fn without_the_passage_the_side_step_round_the_pair_meets_it() {
         "tests/pair-narrow-passage-20mps.toml",
         "thread_narrow_passage = false",
     );
+}
+
+/// Out of a hairpin it cannot fly at 9 m/s, the drone is 11 m off the road,
+/// in line with the west wall of the street canyon the road enters
+/// (`streets` seed 1048 at 10 m/s): it goes round the wall on the road's
+/// side, into the canyon (`round_toward_road`), and keeps the GME.
+#[test]
+fn out_of_a_hairpin_the_wall_beside_the_road_is_gone_round_on_the_road_s_side() {
+    assert_escape_completes("tests/hairpin-overshoot-canyon-10mps.toml", 0.7);
+}
+
+/// The same with the side that clears soonest: round the wall's far side,
+/// kept behind it and then round the next block, the GME is lost.
+#[test]
+fn with_the_side_that_clears_soonest_the_drone_is_kept_behind_the_wall_and_loses_the_gme() {
+    let (_, m) = fly_with_setting(
+        "tests/hairpin-overshoot-canyon-10mps.toml",
+        "round_toward_road = false",
+    );
+    assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
 }

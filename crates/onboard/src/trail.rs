@@ -107,23 +107,43 @@ impl TrackAhead {
     /// assert!((ahead.distance_m(DVec3::new(30.0, 4.0, 3.0)) - 4.0).abs() < 1e-9);
     /// ```
     pub fn distance_m(&self, p_m: DVec3) -> f64 {
+        self.nearest_point_m(p_m)
+            .map_or(f64::INFINITY, |q| p_m.truncate().distance(q))
+    }
+
+    /// The path's point nearest `p_m` (world, m), horizontal, world, m
+    /// (`None` with no track).
+    ///
+    /// ```
+    /// use escapefield_onboard::trail::Trail;
+    /// use glam::{DVec2, DVec3};
+    /// let mut t = Trail::new();
+    /// for k in 0..=100 { t.push(DVec3::new(k as f64, 0.0, 10.0)); }
+    /// let place = t.locate(DVec3::new(10.0, 0.0, 10.0), 3.0).unwrap();
+    /// let ahead = t.ahead(&place, DVec2::new(10.0, 0.0), DVec2::X, 20.0, f64::INFINITY);
+    /// let q = ahead.nearest_point_m(DVec3::new(30.5, -7.0, 3.0)).unwrap();
+    /// assert!((q - DVec2::new(30.5, 0.0)).length() < 1e-9);
+    /// ```
+    pub fn nearest_point_m(&self, p_m: DVec3) -> Option<DVec2> {
         let p = p_m.truncate();
         let pts = self.points_m();
-        if pts.len() == 1 {
-            return p.distance(pts[0]);
+        match pts {
+            [] => None,
+            [only] => Some(*only),
+            _ => pts
+                .windows(2)
+                .map(|w| {
+                    let ab = w[1] - w[0];
+                    let len2 = ab.length_squared();
+                    let u = if len2 > 0.0 {
+                        ((p - w[0]).dot(ab) / len2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    w[0] + ab * u
+                })
+                .min_by(|a, b| p.distance_squared(*a).total_cmp(&p.distance_squared(*b))),
         }
-        pts.windows(2)
-            .map(|w| {
-                let ab = w[1] - w[0];
-                let len2 = ab.length_squared();
-                let u = if len2 > 0.0 {
-                    ((p - w[0]).dot(ab) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                p.distance(w[0] + ab * u)
-            })
-            .fold(f64::INFINITY, f64::min)
     }
 }
 

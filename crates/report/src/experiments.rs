@@ -126,8 +126,9 @@ pub enum Variant {
 /// face beside the drone counted by the side-step's braking as one ahead,
 /// a group's top and bottom and its sides' far edges over every member and
 /// point, the turn rate alone deciding that the GME turns, no flight through a
-/// group's narrow passage.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 17] = [
+/// group's narrow passage, the side that clears soonest even where the road
+/// passes the obstacle on the other.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 18] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -145,6 +146,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 17] = [
     ("beside_blocks_side", AsPublishedValue::Flag(false)),
     ("turn_swing_rad", AsPublishedValue::Number(0.0)),
     ("thread_narrow_passage", AsPublishedValue::Flag(false)),
+    ("round_toward_road", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -324,6 +326,7 @@ mod tests {
             "climb_what_is_in_the_way",
             "beside_blocks_side",
             "thread_narrow_passage",
+            "round_toward_road",
         ] {
             assert_eq!(t[key], toml::Value::Boolean(false), "{key}");
         }

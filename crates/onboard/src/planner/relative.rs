@@ -23,6 +23,9 @@ pub struct RelativeState {
     pub v_mps: DVec3,
     /// The path ahead along the follow track ([`TrackAhead::NONE`] on the straight line).
     pub track_ahead: TrackAhead,
+    /// The road ahead: the same path not shifted by the drone's offset from
+    /// the trail, where the GME drove ([`TrackAhead::NONE`] on the straight line).
+    pub road_ahead: TrackAhead,
 }
 
 impl RelativeState {
@@ -56,6 +59,7 @@ impl RelativeState {
             q_m: frame.to_frame(follow_point_m - vehicle.pos_m),
             v_mps: frame.to_frame(follow_vel_mps - vehicle.vel_mps),
             track_ahead: TrackAhead::NONE,
+            road_ahead: TrackAhead::NONE,
         }
     }
 
@@ -118,6 +122,7 @@ impl RelativeState {
             q_m,
             v_mps: DVec3::new(follow_vel_mps.length() - v.x, -v.y, -v.z),
             track_ahead: TrackAhead::NONE,
+            road_ahead: TrackAhead::NONE,
         }
     }
 

@@ -388,6 +388,9 @@ impl Supervisor {
                 rel.track_ahead =
                     self.trail
                         .ahead(&place, v.pos_m.truncate(), heading, rejoin_m, extension_m);
+                rel.road_ahead =
+                    self.trail
+                        .ahead(&place, place.point_m, heading, rejoin_m, extension_m);
                 if rel.is_finite() {
                     rel
                 } else {

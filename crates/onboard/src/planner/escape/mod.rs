@@ -15,6 +15,7 @@ mod head_on;
 mod make_way;
 mod passage;
 mod path_brake;
+mod road;
 mod side;
 mod timing;
 
@@ -40,6 +41,7 @@ use passage::{
     toward_middle_mps,
 };
 use path_brake::path_hit_m;
+use road::road_side;
 
 use super::attraction::{attraction, AttractionGains, Gates};
 use super::context::PlannerContext;
@@ -219,6 +221,15 @@ pub struct EscapeParams {
     /// The least clearance from each wall of such a passage, m (below d0:
     /// a passage at least d0 wide on each side is no narrow one).
     pub passage_clearance_m: f64,
+    /// Round toward the road (our addition): a head-on obstacle that the
+    /// road ahead passes (no part of it within `d0 + r` of where the GME
+    /// drove) is gone round on the road's side when that side's step is
+    /// possible in the time left (its side-step time from standing within
+    /// the time to reach it), not on the side that clears soonest: a drone
+    /// off the road (past a hairpin it could not fly at its speed) took the
+    /// far side of the block beside the road and was kept off it, behind
+    /// the block, until it lost the GME (false: the side that clears soonest).
+    pub round_toward_road: bool,
 }
 
 /// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
@@ -314,6 +325,7 @@ impl Default for EscapeParams {
             turn_swing_rad: 0.1,
             thread_narrow_passage: true,
             passage_clearance_m: 0.4,
+            round_toward_road: true,
         }
     }
 }
@@ -908,7 +920,28 @@ impl Law for EscapeLaw {
                 }
                 continue;
             }
-            let choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
+            let mut choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
+            if p.round_toward_road && !s.moving {
+                let toward_road =
+                    road_side(s.view, &obstacles, &rel.road_ahead, pos, &frame, reach)
+                        .and_then(|side| side_option(&edges, side, pos.z, lim, p.goal_margin_m))
+                        .filter(|o| {
+                            let (v_fast, accel) = side::fastest_side_speed(lim, &p, o.side);
+                            let u = vel.dot(side_dir(&frame, o.side));
+                            let t_face = time_to_face_braking_s(
+                                s.view.a_m - r,
+                                s.closing_par_mps,
+                                lim.max_accel_mps2,
+                            );
+                            t_face >= side_step_time_s(o.dist_m, u, v_fast, accel)
+                        });
+                if let Some(o) = toward_road {
+                    choice = SideChoice {
+                        best: Some(o),
+                        unknown_lower_bound_s: f64::INFINITY,
+                    };
+                }
+            }
             let Some(opt) = choice.best else {
                 no_side_stop.push(i);
                 continue;
