@@ -731,3 +731,22 @@ fn with_the_side_that_clears_soonest_the_drone_is_kept_behind_the_wall_and_loses
     );
     assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
 }
+
+/// Two poles on the road 11.6 m apart, the second across the side-step
+/// round the first (`forest` seed 2005 at 10 m/s): planned for while a
+/// side-step is in force (`clear_the_next`), both are passed.
+#[test]
+fn a_pole_beyond_the_one_side_stepped_is_planned_for_on_the_way_past() {
+    assert_escape_completes("tests/poles-next-on-side-10mps.toml", 0.7);
+}
+
+/// The same with the next one left until the first is passed: its
+/// side-step, back across, begins 0.85 s before its face, and the drone
+/// hits it.
+#[test]
+fn with_the_next_pole_left_until_the_first_is_passed_it_is_hit() {
+    assert_hit_with_setting(
+        "tests/poles-next-on-side-10mps.toml",
+        "clear_the_next = false",
+    );
+}

@@ -127,8 +127,9 @@ pub enum Variant {
 /// a group's top and bottom and its sides' far edges over every member and
 /// point, the turn rate alone deciding that the GME turns, no flight through a
 /// group's narrow passage, the side that clears soonest even where the road
-/// passes the obstacle on the other.
-pub const AS_PUBLISHED: [(&str, AsPublishedValue); 18] = [
+/// passes the obstacle on the other, the next obstacle on a side-step's path
+/// left until the first is passed.
+pub const AS_PUBLISHED: [(&str, AsPublishedValue); 19] = [
     ("activation", AsPublishedValue::Text("paper")),
     ("braking", AsPublishedValue::Flag(false)),
     ("decide_within_s", AsPublishedValue::Number(0.0)),
@@ -147,6 +148,7 @@ pub const AS_PUBLISHED: [(&str, AsPublishedValue); 18] = [
     ("turn_swing_rad", AsPublishedValue::Number(0.0)),
     ("thread_narrow_passage", AsPublishedValue::Flag(false)),
     ("round_toward_road", AsPublishedValue::Flag(false)),
+    ("clear_the_next", AsPublishedValue::Flag(false)),
 ];
 
 /// A value of [`AS_PUBLISHED`].
@@ -327,6 +329,7 @@ mod tests {
             "beside_blocks_side",
             "thread_narrow_passage",
             "round_toward_road",
+            "clear_the_next",
         ] {
             assert_eq!(t[key], toml::Value::Boolean(false), "{key}");
         }

@@ -13,6 +13,7 @@
 mod cases;
 mod head_on;
 mod make_way;
+mod next;
 mod passage;
 mod path_brake;
 mod road;
@@ -36,6 +37,7 @@ use serde::Deserialize;
 
 use head_on::{head_on_step, HeadOnState};
 use make_way::make_way;
+use next::{next_on_side, InForce, Judge};
 use passage::{
     can_thread, in_room, member_repulsion_mps, quickest_round_s, time_to_face_braking_s,
     toward_middle_mps,
@@ -230,6 +232,15 @@ pub struct EscapeParams {
     /// far side of the block beside the road and was kept off it, behind
     /// the block, until it lost the GME (false: the side that clears soonest).
     pub round_toward_road: bool,
+    /// Clear the next one on the way past (our addition): while a
+    /// side-step is in force, a still obstacle beyond its obstacle whose
+    /// time has come, and which the side-step's goal line does not clear,
+    /// is cleared on the same side (the goal line moved out past it, timed
+    /// by its own face) when going the other way round it after the first
+    /// would not make it in the time between the two (false: it is left
+    /// until the first is passed, then gone round on the side that clears
+    /// soonest, often too late).
+    pub clear_the_next: bool,
 }
 
 /// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
@@ -326,6 +337,7 @@ impl Default for EscapeParams {
             thread_narrow_passage: true,
             passage_clearance_m: 0.4,
             round_toward_road: true,
+            clear_the_next: true,
         }
     }
 }
@@ -354,6 +366,9 @@ struct ActiveEscape {
     /// goal point is the passage's middle, `dir_world` the follow frame's
     /// left when it began, and `side` the side of the middle then.
     through: bool,
+    /// The member ids of the next obstacle on the side-step's path that it
+    /// clears too (`clear_the_next`; empty: none).
+    next_members: Vec<u64>,
 }
 
 /// A view whose side-step is due while a side that might be quicker than the
@@ -892,6 +907,8 @@ impl Law for EscapeLaw {
         // (view, side, time to reach it, the middle of its passage if through it)
         let mut due: Option<(usize, Side, f64, Option<f64>)> = None;
         let mut no_side_stop: Vec<usize> = Vec::new();
+        // Due, but reached no sooner than the escape in force, which keeps it.
+        let mut due_behind: Vec<usize> = Vec::new();
         let t_now = input.t_s;
         for (i, s) in seen.iter().enumerate() {
             if Some(i) == active_idx || !s.ahead_in_corridor() || !positive(s.closing_par_mps) {
@@ -977,6 +994,8 @@ impl Law for EscapeLaw {
             }
             if t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
                 due = Some((i, opt.side, t_reach, None));
+            } else if t_reach >= active_t {
+                due_behind.push(i);
             }
         }
         self.waiting
@@ -997,6 +1016,7 @@ impl Law for EscapeLaw {
                 },
                 hold_since_t_s: None,
                 through: mid.is_some(),
+                next_members: Vec::new(),
             });
             active_idx = Some(i);
         } else if let (Some(act), Some(i)) = (self.active.as_mut(), active_idx) {
@@ -1088,7 +1108,7 @@ impl Law for EscapeLaw {
                 .goal_point_m
                 .map_or(f64::INFINITY, |g| (g - pos).dot(dir));
             let (v_s, _) = side_speed(lim, side);
-            let step = head_on_step(
+            let mut step = head_on_step(
                 &p,
                 lim,
                 &HeadOnState {
@@ -1104,6 +1124,67 @@ impl Law for EscapeLaw {
                 },
                 decel,
             );
+            // The next obstacle on the way past, cleared on the same side:
+            // its own side-step, timed by its own face; the stronger force
+            // and the lower cap of the two.
+            let next = match (p.clear_the_next && remaining.is_finite(), active_idx) {
+                (true, Some(i)) => next_on_side(
+                    &InForce {
+                        side,
+                        remaining_m: remaining,
+                        t_reach_s: seen[i].time_to_reach_s(r),
+                        members: &act.members,
+                        next_members: &act.next_members,
+                    },
+                    &seen,
+                    &Judge {
+                        z_m: pos.z,
+                        obstacles: &obstacles,
+                        track: &rel.track_ahead,
+                        reach_m: reach,
+                        lim,
+                        p: &p,
+                    },
+                ),
+                _ => None,
+            };
+            // The rest of what is due behind it is braked for until the
+            // escape in force is over (its own side-step cannot start yet).
+            if p.clear_the_next {
+                no_side_stop.extend(
+                    due_behind
+                        .iter()
+                        .copied()
+                        .filter(|&i| next.is_none_or(|(j, _)| j != i)),
+                );
+            }
+            match next {
+                Some((j, need_m)) => {
+                    act.next_members.clone_from(&seen[j].view.members);
+                    let b = &seen[j];
+                    let step_b = head_on_step(
+                        &p,
+                        lim,
+                        &HeadOnState {
+                            side,
+                            remaining_m: need_m,
+                            side_speed_mps: vel.dot(dir),
+                            face_m: b.view.a_m,
+                            closing_mps: b.closing_par_mps,
+                        },
+                        decel,
+                    );
+                    if step_b.force_mps > step.force_mps {
+                        step.force_mps = step_b.force_mps;
+                        step.speed_mps = step_b.speed_mps;
+                    }
+                    step.cap_mps = match (step.cap_mps, step_b.cap_mps) {
+                        (Some(a), Some(b)) => Some(a.min(b)),
+                        (a, b) => a.or(b),
+                    };
+                }
+                None => act.next_members.clear(),
+            }
             if positive(v_s) {
                 self.urgency = step.speed_mps / v_s;
             }

@@ -1,0 +1,116 @@
+//! Clear the next one on the way past (`clear_the_next`, our addition): while
+//! a side-step round one obstacle is in force, a second one beyond it, on
+//! that side-step's path, whose time has come, is planned for now rather
+//! than once the first is passed.
+//!
+//! Its side is the side in force when going the other way round it, after
+//! the first is passed, would not make it in the time between the two (at
+//! the urgent side-step speed, from standing on the first one's goal line):
+//! then the goal line is moved out to beyond the second one's far edge on
+//! that side, with the second one's own face to time it by. Otherwise it is
+//! left for later, as before (it may be gone round the other way).
+
+use super::side::{edge_of, fastest_side_speed, side_option};
+use super::timing::side_step_time_s;
+use super::{on_track, overlaps, EscapeParams, Seen};
+use crate::perception::TrackedObstacle;
+use crate::planner::num::positive;
+use crate::planner::Side;
+use crate::trail::TrackAhead;
+use crate::types::VehicleLimits;
+
+/// The side-step in force, as the search for the next obstacle needs it.
+pub(super) struct InForce<'a> {
+    /// Its side (left or right).
+    pub side: Side,
+    /// How far toward the side its goal line lies from the drone, m.
+    pub remaining_m: f64,
+    /// Time until the drone reaches its obstacle's face, s.
+    pub t_reach_s: f64,
+    /// Its obstacle's member ids.
+    pub members: &'a [u64],
+    /// The member ids of the next obstacle taken in an earlier cycle
+    /// (kept while it is seen ahead; empty: none yet).
+    pub next_members: &'a [u64],
+}
+
+/// Where the drone is and what it judges by.
+pub(super) struct Judge<'a> {
+    /// The drone's altitude, m.
+    pub z_m: f64,
+    /// The still obstacles (for the track test).
+    pub obstacles: &'a [TrackedObstacle],
+    /// The track ahead.
+    pub track: &'a TrackAhead,
+    /// `d0 + r`, m.
+    pub reach_m: f64,
+    /// The vehicle's limits.
+    pub lim: &'a VehicleLimits,
+    /// The escape's constants.
+    pub p: &'a EscapeParams,
+}
+
+/// The next obstacle on the way past: its index in `seen` and how far toward
+/// the side in force its goal line lies from the drone, m; `None` when none
+/// is in the way or each can be left for later.
+pub(super) fn next_on_side(
+    act: &InForce<'_>,
+    seen: &[Seen<'_>],
+    j: &Judge<'_>,
+) -> Option<(usize, f64)> {
+    let other = match act.side {
+        Side::Left => Side::Right,
+        Side::Right => Side::Left,
+        _ => return None,
+    };
+    let mut best: Option<(usize, f64, f64)> = None;
+    for (i, b) in seen.iter().enumerate() {
+        if overlaps(&b.view.members, act.members)
+            || b.moving
+            || !b.ahead_in_corridor()
+            || !positive(b.closing_par_mps)
+        {
+            continue;
+        }
+        let t_b = b.time_to_reach_s(j.lim.radius_m);
+        if !t_b.is_finite() || t_b <= act.t_reach_s {
+            continue;
+        }
+        let Some(on_side) = side_option(&b.view.edges, act.side, j.z_m, j.lim, j.p.goal_margin_m)
+        else {
+            continue;
+        };
+        // Where the goal line past it lies (unclamped: negative where the
+        // drone is already beyond it).
+        let Some(edge) = edge_of(&b.view.edges, act.side) else {
+            continue;
+        };
+        let need_m = edge.offset_m + j.reach_m + j.p.goal_margin_m;
+        if need_m.is_nan() || need_m <= act.remaining_m {
+            continue;
+        }
+        let kept = !act.next_members.is_empty() && overlaps(&b.view.members, act.next_members);
+        if !kept {
+            if t_b > on_side.time_s + j.p.activation_margin_s
+                || !on_track(b.view, j.obstacles, j.track, j.z_m, j.reach_m)
+            {
+                continue;
+            }
+            // The other way round it, from the goal line in force once the
+            // first is passed: in time, and it is left for later.
+            let back_m = edge_of(&b.view.edges, other)
+                .filter(|e| e.offset_m.is_finite())
+                .map(|e| act.remaining_m + e.offset_m + j.reach_m + j.p.goal_margin_m);
+            if let Some(back_m) = back_m {
+                let (v, accel) = fastest_side_speed(j.lim, j.p, other);
+                if side_step_time_s(back_m.max(0.0), 0.0, v, accel) <= t_b - act.t_reach_s {
+                    continue;
+                }
+            }
+        }
+        if best.is_none_or(|(_, _, t)| t_b < t) {
+            best = Some((i, need_m, t_b));
+        }
+    }
+    best.map(|(i, need_m, _)| (i, need_m))
+}
