@@ -907,7 +907,8 @@ impl Law for EscapeLaw {
         // (view, side, time to reach it, the middle of its passage if through it)
         let mut due: Option<(usize, Side, f64, Option<f64>)> = None;
         let mut no_side_stop: Vec<usize> = Vec::new();
-        // Due, but reached no sooner than the escape in force, which keeps it.
+        // Due, but reached no sooner than the escape in force, which keeps
+        // it, and too soon after it to be stepped round once it is over.
         let mut due_behind: Vec<usize> = Vec::new();
         let t_now = input.t_s;
         for (i, s) in seen.iter().enumerate() {
@@ -994,7 +995,9 @@ impl Law for EscapeLaw {
             }
             if t_reach < active_t && due.is_none_or(|d| t_reach < d.2) {
                 due = Some((i, opt.side, t_reach, None));
-            } else if t_reach >= active_t {
+            } else if t_reach >= active_t && opt.time_s > t_reach - active_t {
+                // Not to be stepped round in the time left after the
+                // escape in force.
                 due_behind.push(i);
             }
         }

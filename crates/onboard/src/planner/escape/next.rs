@@ -3,14 +3,15 @@
 //! that side-step's path, whose time has come, is planned for now rather
 //! than once the first is passed.
 //!
-//! Its side is the side in force when going the other way round it, after
+//! One whose quickest side is over or under is left to its own escape.
+//! Otherwise its side is the side in force when going the other way round it, after
 //! the first is passed, would not make it in the time between the two (at
 //! the urgent side-step speed, from standing on the first one's goal line):
 //! then the goal line is moved out to beyond the second one's far edge on
 //! that side, with the second one's own face to time it by. Otherwise it is
 //! left for later, as before (it may be gone round the other way).
 
-use super::side::{edge_of, fastest_side_speed, side_option};
+use super::side::{choose_side, edge_of, fastest_side_speed, is_horizontal, side_option};
 use super::timing::side_step_time_s;
 use super::{on_track, overlaps, EscapeParams, Seen};
 use crate::perception::TrackedObstacle;
@@ -87,6 +88,12 @@ pub(super) fn next_on_side(
         };
         let need_m = edge.offset_m + j.reach_m + j.p.goal_margin_m;
         if need_m.is_nan() || need_m <= act.remaining_m {
+            continue;
+        }
+        // One best gone over or under is left to its own escape, later.
+        if choose_side(&b.view.edges, j.z_m, j.lim, j.p.goal_margin_m)
+            .is_some_and(|o| !is_horizontal(o.side))
+        {
             continue;
         }
         let kept = !act.next_members.is_empty() && overlaps(&b.view.members, act.next_members);
