@@ -9,6 +9,8 @@ use std::collections::VecDeque;
 
 use glam::{DVec2, DVec3};
 
+use crate::geometry::closest_on_segment;
+
 /// A new trail point is laid once the follow point has moved this far from
 /// the last one, m.
 pub const TRAIL_SPACING_M: f64 = 1.0;
@@ -125,24 +127,18 @@ impl TrackAhead {
     /// assert!((q - DVec2::new(30.5, 0.0)).length() < 1e-9);
     /// ```
     pub fn nearest_point_m(&self, p_m: DVec3) -> Option<DVec2> {
-        let p = p_m.truncate();
-        let pts = self.points_m();
-        match pts {
+        let p = p_m.truncate().extend(0.0);
+        match self.points_m() {
             [] => None,
             [only] => Some(*only),
-            _ => pts
+            pts => pts
                 .windows(2)
                 .map(|w| {
-                    let ab = w[1] - w[0];
-                    let len2 = ab.length_squared();
-                    let u = if len2 > 0.0 {
-                        ((p - w[0]).dot(ab) / len2).clamp(0.0, 1.0)
-                    } else {
-                        0.0
-                    };
-                    w[0] + ab * u
+                    let q = closest_on_segment(p, w[0].extend(0.0), w[1].extend(0.0)).1;
+                    (p.distance_squared(q), q.truncate())
                 })
-                .min_by(|a, b| p.distance_squared(*a).total_cmp(&p.distance_squared(*b))),
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, q)| q),
         }
     }
 }

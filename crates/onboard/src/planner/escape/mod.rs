@@ -37,13 +37,13 @@ use serde::Deserialize;
 
 use head_on::{head_on_step, HeadOnState};
 use make_way::make_way;
-use next::{next_on_side, InForce, Judge};
+use next::{next_on_side, InForce};
 use passage::{
     can_thread, in_room, member_repulsion_mps, quickest_round_s, time_to_face_braking_s,
     toward_middle_mps,
 };
 use path_brake::path_hit_m;
-use road::road_side;
+use road::toward_road;
 
 use super::attraction::{attraction, AttractionGains, Gates};
 use super::context::PlannerContext;
@@ -771,6 +771,23 @@ fn toward_track_m(rel_m: DVec3, side: Side) -> f64 {
     }
 }
 
+/// Where the drone is and what a side-step is judged by
+/// ([`next::next_on_side`], [`road::toward_road`]).
+struct Judge<'a> {
+    /// The drone's altitude, m.
+    z_m: f64,
+    /// The obstacles (for the track test).
+    obstacles: &'a [TrackedObstacle],
+    /// The path judged against: the track ahead, or the road ahead.
+    track: &'a TrackAhead,
+    /// `d0 + r`, m.
+    reach_m: f64,
+    /// The vehicle's limits.
+    lim: &'a crate::types::VehicleLimits,
+    /// The escape's constants.
+    p: &'a EscapeParams,
+}
+
 impl Law for EscapeLaw {
     const KIND: PlannerKind = PlannerKind::Escape;
 
@@ -939,21 +956,16 @@ impl Law for EscapeLaw {
                 continue;
             }
             let mut choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
-            if p.round_toward_road && !s.moving {
-                let toward_road =
-                    road_side(s.view, &obstacles, &rel.road_ahead, pos, &frame, reach)
-                        .and_then(|side| side_option(&edges, side, pos.z, lim, p.goal_margin_m))
-                        .filter(|o| {
-                            let (v_fast, accel) = side::fastest_side_speed(lim, &p, o.side);
-                            let u = vel.dot(side_dir(&frame, o.side));
-                            let t_face = time_to_face_braking_s(
-                                s.view.a_m - r,
-                                s.closing_par_mps,
-                                lim.max_accel_mps2,
-                            );
-                            t_face >= side_step_time_s(o.dist_m, u, v_fast, accel)
-                        });
-                if let Some(o) = toward_road {
+            if p.round_toward_road {
+                let road = Judge {
+                    z_m: pos.z,
+                    obstacles: &obstacles,
+                    track: &rel.road_ahead,
+                    reach_m: reach,
+                    lim,
+                    p: &p,
+                };
+                if let Some(o) = toward_road(s, &edges, pos, vel, &frame, &road) {
                     choice = SideChoice {
                         best: Some(o),
                         unknown_lower_bound_s: f64::INFINITY,

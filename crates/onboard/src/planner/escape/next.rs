@@ -13,12 +13,9 @@
 
 use super::side::{choose_side, edge_of, fastest_side_speed, is_horizontal, side_option};
 use super::timing::side_step_time_s;
-use super::{on_track, overlaps, EscapeParams, Seen};
-use crate::perception::TrackedObstacle;
+use super::{on_track, overlaps, Judge, Seen};
 use crate::planner::num::positive;
 use crate::planner::Side;
-use crate::trail::TrackAhead;
-use crate::types::VehicleLimits;
 
 /// The side-step in force, as the search for the next obstacle needs it.
 pub(super) struct InForce<'a> {
@@ -33,22 +30,6 @@ pub(super) struct InForce<'a> {
     /// The member ids of the next obstacle taken in an earlier cycle
     /// (kept while it is seen ahead; empty: none yet).
     pub next_members: &'a [u64],
-}
-
-/// Where the drone is and what it judges by.
-pub(super) struct Judge<'a> {
-    /// The drone's altitude, m.
-    pub z_m: f64,
-    /// The still obstacles (for the track test).
-    pub obstacles: &'a [TrackedObstacle],
-    /// The track ahead.
-    pub track: &'a TrackAhead,
-    /// `d0 + r`, m.
-    pub reach_m: f64,
-    /// The vehicle's limits.
-    pub lim: &'a VehicleLimits,
-    /// The escape's constants.
-    pub p: &'a EscapeParams,
 }
 
 /// The next obstacle on the way past: its index in `seen` and how far toward

@@ -6,9 +6,12 @@
 
 use glam::DVec3;
 
-use super::on_track;
+use super::passage::time_to_face_braking_s;
+use super::side::{fastest_side_speed, side_dir, side_option, SideOption};
+use super::timing::side_step_time_s;
+use super::{on_track, Judge, Seen};
 use crate::follow::FollowFrame;
-use crate::perception::{ObstacleView, TrackedObstacle};
+use crate::perception::{ObstacleView, SideEdges, TrackedObstacle};
 use crate::planner::Side;
 use crate::trail::TrackAhead;
 
@@ -58,6 +61,35 @@ pub(super) fn road_side(
     } else {
         None
     }
+}
+
+/// The side-step toward the road round the still view of `s` (its far edges
+/// `edges`; [`road_side`] against `j.track`, the road ahead), when it can
+/// be made in time: at the urgent side-step speed from the drone's sideways
+/// velocity now (`vel_mps`, world, m/s), within the time to the face braking
+/// at the whole `max_accel_mps2` with no lag (the most in its favour).
+/// `None` otherwise.
+pub(super) fn toward_road(
+    s: &Seen<'_>,
+    edges: &SideEdges,
+    pos_m: DVec3,
+    vel_mps: DVec3,
+    frame: &FollowFrame,
+    j: &Judge<'_>,
+) -> Option<SideOption> {
+    if s.moving {
+        return None;
+    }
+    let side = road_side(s.view, j.obstacles, j.track, pos_m, frame, j.reach_m)?;
+    let o = side_option(edges, side, j.z_m, j.lim, j.p.goal_margin_m)?;
+    let (v_fast, accel) = fastest_side_speed(j.lim, j.p, side);
+    let u = vel_mps.dot(side_dir(frame, side));
+    let t_face = time_to_face_braking_s(
+        s.view.a_m - j.lim.radius_m,
+        s.closing_par_mps,
+        j.lim.max_accel_mps2,
+    );
+    (t_face >= side_step_time_s(o.dist_m, u, v_fast, accel)).then_some(o)
 }
 
 #[cfg(test)]
