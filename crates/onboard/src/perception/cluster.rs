@@ -329,10 +329,16 @@ pub(crate) fn cluster_scan(
     let wraps = scan.azimuth_wraps && n_az > 2;
     // Whether the ring index grows upward (the rings' order is the sensor's).
     let up_is_higher = beams[(n_ring - 1) * n_az].dir_world.z >= beams[0].dir_world.z;
-    for seed in 0..n {
-        if s.label[seed] != UNLABELED {
-            continue;
-        }
+    // The seeds in beam order: each unlabelled point the fills before it left
+    // (found by a search over the labels, which the compiler vectorizes).
+    let mut next_seed = 0;
+    while let Some(offset) = s
+        .label
+        .get(next_seed..)
+        .and_then(|rest| rest.iter().position(|&l| l == UNLABELED))
+    {
+        let seed = next_seed + offset;
+        next_seed = seed + 1;
         let id = clusters.len() as u32;
         s.label[seed] = id;
         s.stack.clear();
