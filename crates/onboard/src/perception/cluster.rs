@@ -329,15 +329,9 @@ pub(crate) fn cluster_scan(
     let wraps = scan.azimuth_wraps && n_az > 2;
     // Whether the ring index grows upward (the rings' order is the sensor's).
     let up_is_higher = beams[(n_ring - 1) * n_az].dir_world.z >= beams[0].dir_world.z;
-    // The seeds in beam order: each unlabelled point the fills before it left
-    // (found by a search over the labels, which the compiler vectorizes).
+    // The seeds in beam order: each unlabelled point the fills before it left.
     let mut next_seed = 0;
-    while let Some(offset) = s
-        .label
-        .get(next_seed..)
-        .and_then(|rest| rest.iter().position(|&l| l == UNLABELED))
-    {
-        let seed = next_seed + offset;
+    while let Some(seed) = next_unlabeled(&s.label, next_seed) {
         next_seed = seed + 1;
         let id = clusters.len() as u32;
         s.label[seed] = id;
@@ -429,6 +423,32 @@ pub(crate) fn cluster_scan(
         ));
     }
     (clusters, corrupt)
+}
+
+/// The first beam at or after `from` whose label is UNLABELED. Blocks of
+/// labels are tested whole (a loop without an early exit, which the compiler
+/// vectorizes), and only a block with one is searched beam by beam: most
+/// beams of a scan are ground or no return.
+fn next_unlabeled(label: &[u32], from: usize) -> Option<usize> {
+    const BLOCK: usize = 32;
+    let rest = label.get(from..)?;
+    let has = |block: &[u32]| block.iter().fold(false, |any, &l| any | (l == UNLABELED));
+    let mut blocks = rest.chunks_exact(BLOCK);
+    let mut start = from;
+    for block in blocks.by_ref() {
+        if has(block) {
+            return block
+                .iter()
+                .position(|&l| l == UNLABELED)
+                .map(|k| start + k);
+        }
+        start += BLOCK;
+    }
+    blocks
+        .remainder()
+        .iter()
+        .position(|&l| l == UNLABELED)
+        .map(|k| start + k)
 }
 
 /// The cluster of `s.members`; with `column_top_m` (a one-ring scan) each
