@@ -300,19 +300,30 @@ pub(crate) fn cluster_scan(
     s.label.clear();
     s.label.resize(n, NO_RETURN);
     let origin_z = origin_m.z;
+    // Beams without a return that may be corrupt: all but a unit direction
+    // with a range beyond the maximum (a sensor's plain "no return").
+    let mut suspect = 0u64;
     for (label, b) in s.label.iter_mut().zip(beams) {
         let r = b.range_m;
         // A direction that is not unit (or not finite) is a corrupt beam.
-        let returned =
-            (r > 0.0) & (r <= max_range) & ((b.dir_world.length_squared() - 1.0).abs() < 0.01);
+        let unit = (b.dir_world.length_squared() - 1.0).abs() < 0.01;
+        let returned = (r > 0.0) & (r <= max_range) & unit;
         let below = origin_z + b.dir_world.z * r < ground;
         *label = if returned {
             UNLABELED + u32::from(below)
         } else {
             NO_RETURN
         };
-        // (A beam with a return is neither.)
-        corrupt += u64::from(!returned & b.is_corrupt());
+        suspect += u64::from(!returned & !(unit & (r > max_range)));
+    }
+    // The corrupt ones among them, counted only where there are any (a beam
+    // with a return is not corrupt).
+    if suspect > 0 {
+        corrupt += beams
+            .iter()
+            .zip(&s.label)
+            .filter(|&(b, &l)| l == NO_RETURN && b.is_corrupt())
+            .count() as u64;
     }
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;
