@@ -630,3 +630,38 @@ fn build_cluster(
         side_cut,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `next_unlabeled` finds what a plain search finds: across block
+    /// boundaries, in the remainder, at the ends and past them.
+    #[test]
+    fn the_next_seed_is_the_first_unlabelled_beam_at_or_after_the_start() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut draw = |n: u64| {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) % n
+        };
+        for len in [0usize, 1, 31, 32, 33, 64, 95, 200] {
+            for _ in 0..20 {
+                // Mostly ground or no return, a few points (as in a scan).
+                let label: Vec<u32> = (0..len)
+                    .map(|_| match draw(10) {
+                        0 => UNLABELED,
+                        1..=4 => GROUND,
+                        5 => 3,
+                        _ => NO_RETURN,
+                    })
+                    .collect();
+                for from in 0..=len + 2 {
+                    let plain = (from..len).find(|&i| label[i] == UNLABELED);
+                    assert_eq!(next_unlabeled(&label, from), plain, "len {len} from {from}");
+                }
+            }
+        }
+    }
+}
