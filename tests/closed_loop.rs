@@ -48,6 +48,14 @@ fn assert_hit_with_setting(rel: &str, setting: &str) {
 }
 
 /// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
+/// it loses the GME without a collision (the addition that setting turns off
+/// is what kept it).
+fn assert_lost_with_setting(rel: &str, setting: &str) {
+    let (_, m) = fly_with_setting(rel, setting);
+    assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
+}
+
+/// Flies `rel` with `setting` in its `[planner.escape]` table and checks that
 /// it completes, keeping at least `share` of d0 from everything.
 fn assert_completes_with_setting(rel: &str, setting: &str, share: f64) {
     let (s, m) = fly_with_setting(rel, setting);
@@ -592,11 +600,10 @@ fn a_drone_swayed_in_a_long_gap_flies_on_through_it() {
 /// through the gap until the GME is lost.
 #[test]
 fn with_the_face_beside_counted_as_ahead_the_drone_is_held_in_the_gap_and_loses_the_gme() {
-    let (_, m) = fly_with_setting(
+    assert_lost_with_setting(
         "tests/pair-gap-crawl-5mps.toml",
         "beside_is_not_ahead = false",
     );
-    assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
 }
 
 /// A crosser met while side-stepping a head-on intruder: the side-step does
@@ -725,11 +732,10 @@ fn out_of_a_hairpin_the_wall_beside_the_road_is_gone_round_on_the_road_s_side() 
 /// kept behind it and then round the next block, the GME is lost.
 #[test]
 fn with_the_side_that_clears_soonest_the_drone_is_kept_behind_the_wall_and_loses_the_gme() {
-    let (_, m) = fly_with_setting(
+    assert_lost_with_setting(
         "tests/hairpin-overshoot-canyon-10mps.toml",
         "round_toward_road = false",
     );
-    assert!(m.gme_lost && !m.collided, "outcome {}", m.outcome);
 }
 
 /// Two poles on the road 11.6 m apart, the second across the side-step

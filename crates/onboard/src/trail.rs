@@ -305,9 +305,23 @@ impl Trail {
         rejoin_m: f64,
         extension_m: f64,
     ) -> TrackAhead {
-        let mut out = TrackAhead::default();
+        self.ahead_and_road(place, drone_m, heading, rejoin_m, extension_m)
+            .0
+    }
+
+    /// [`Trail::ahead`], and the road ahead: the same path not shifted by the
+    /// drone's offset (where the GME drove), in one pass over the trail.
+    pub fn ahead_and_road(
+        &self,
+        place: &TrackPlace,
+        drone_m: DVec2,
+        heading: DVec2,
+        rejoin_m: f64,
+        extension_m: f64,
+    ) -> (TrackAhead, TrackAhead) {
+        let (mut out, mut road) = (TrackAhead::default(), TrackAhead::default());
         if self.points.is_empty() || !drone_m.is_finite() {
-            return out;
+            return (out, road);
         }
         let offset = drone_m - place.point_m;
         let rejoin = if rejoin_m.is_finite() && rejoin_m > 0.0 {
@@ -324,6 +338,7 @@ impl Trail {
                 break;
             }
             out.len = k + 1;
+            road.len = k + 1;
             let on_trail = if s <= place.end_s_m {
                 self.point_at(s)
             } else if place.s_m > place.end_s_m {
@@ -333,8 +348,9 @@ impl Trail {
             };
             let fade = (1.0 - d / rejoin).max(0.0);
             out.points_m[k] = on_trail + offset * fade;
+            road.points_m[k] = on_trail;
         }
-        out
+        (out, road)
     }
 
     /// The point at arc length `s_m`, clamped to the trail (non-empty).

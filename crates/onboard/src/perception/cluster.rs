@@ -300,9 +300,9 @@ pub(crate) fn cluster_scan(
     s.label.clear();
     s.label.resize(n, NO_RETURN);
     let origin_z = origin_m.z;
-    // Beams without a return that may be corrupt: all but a unit direction
-    // with a range beyond the maximum (a sensor's plain "no return").
-    let mut suspect = 0u64;
+    // Whether a beam without a return may be corrupt: anything but a unit
+    // direction with a range beyond the maximum (a sensor's plain "no return").
+    let mut suspect = false;
     for (label, b) in s.label.iter_mut().zip(beams) {
         let r = b.range_m;
         // A direction that is not unit (or not finite) is a corrupt beam.
@@ -314,16 +314,12 @@ pub(crate) fn cluster_scan(
         } else {
             NO_RETURN
         };
-        suspect += u64::from(!returned & !(unit & (r > max_range)));
+        suspect |= !returned & !(unit & (r > max_range));
     }
-    // The corrupt ones among them, counted only where there are any (a beam
-    // with a return is not corrupt).
-    if suspect > 0 {
-        corrupt += beams
-            .iter()
-            .zip(&s.label)
-            .filter(|&(b, &l)| l == NO_RETURN && b.is_corrupt())
-            .count() as u64;
+    // The corrupt ones, counted only where there may be any (a beam with a
+    // return is never corrupt).
+    if suspect {
+        corrupt += count_corrupt(beams);
     }
 
     let band = cfg.drone_radius_m.max(0.0) + cfg.clearance_m.max(0.0) + BAND_MARGIN_M;

@@ -385,12 +385,13 @@ impl Supervisor {
                 } else {
                     f64::INFINITY
                 };
-                rel.track_ahead =
-                    self.trail
-                        .ahead(&place, v.pos_m.truncate(), heading, rejoin_m, extension_m);
-                rel.road_ahead =
-                    self.trail
-                        .ahead(&place, place.point_m, heading, rejoin_m, extension_m);
+                (rel.track_ahead, rel.road_ahead) = self.trail.ahead_and_road(
+                    &place,
+                    v.pos_m.truncate(),
+                    heading,
+                    rejoin_m,
+                    extension_m,
+                );
                 if rel.is_finite() {
                     rel
                 } else {

@@ -928,6 +928,15 @@ impl Law for EscapeLaw {
         // it, and too soon after it to be stepped round once it is over.
         let mut due_behind: Vec<usize> = Vec::new();
         let t_now = input.t_s;
+        // The road ahead, as a side-step toward it is judged (`round_toward_road`).
+        let road = Judge {
+            z_m: pos.z,
+            obstacles: &obstacles,
+            track: &rel.road_ahead,
+            reach_m: reach,
+            lim,
+            p: &p,
+        };
         for (i, s) in seen.iter().enumerate() {
             if Some(i) == active_idx || !s.ahead_in_corridor() || !positive(s.closing_par_mps) {
                 continue;
@@ -957,14 +966,6 @@ impl Law for EscapeLaw {
             }
             let mut choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
             if p.round_toward_road {
-                let road = Judge {
-                    z_m: pos.z,
-                    obstacles: &obstacles,
-                    track: &rel.road_ahead,
-                    reach_m: reach,
-                    lim,
-                    p: &p,
-                };
                 if let Some(o) = toward_road(s, &edges, pos, vel, &frame, &road) {
                     choice = SideChoice {
                         best: Some(o),
