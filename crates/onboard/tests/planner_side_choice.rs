@@ -153,6 +153,44 @@ fn symmetric_pairs_give_no_escape_and_no_repulsion() {
     }
 }
 
+/// `repulsion_to_the_middle`: between two walls of a street canyon, 0.1 m
+/// from the left one's surface and 2.4 m from the right one's, the emergency
+/// repulsion pushes right no faster than stops the drone half-way between
+/// them ((2.4 - 0.1) / 2 = 1.15 m, after the 0.5 s lag at 3 m/s^2:
+/// 1.52 m/s); the paper's sum pushes at 7.9 m/s, which carries the drone
+/// across into the right wall.
+#[test]
+fn between_two_walls_the_repulsion_pushes_to_the_middle_not_into_the_other_wall() {
+    let ctx = PlannerContext::default();
+    let r = ctx.limits.radius_m;
+    let walls = [
+        // Left face at y = r + 0.1, right face at y = -(r + 2.4), 200 m long.
+        tracked(
+            1,
+            ground_box(50.0, r + 0.1 + 5.0, DVec3::new(200.0, 10.0, 30.0)),
+            DVec3::ZERO,
+        ),
+        tracked(
+            2,
+            ground_box(50.0, -(r + 2.4) - 5.0, DVec3::new(200.0, 10.0, 30.0)),
+            DVec3::ZERO,
+        ),
+    ];
+    let pos = DVec3::new(0.0, 0.0, 10.0);
+    let repulse_y = |params: EscapeParams| {
+        let out = step_with(&ctx, &walls, pos, 5.0, params);
+        out.forces.repulse_mps.expect("repulsion").y
+    };
+    let to_middle = repulse_y(EscapeParams {
+        repulsion_to_the_middle: true,
+        ..EscapeParams::default()
+    });
+    assert!((-1.6..=-1.4).contains(&to_middle), "{to_middle:.2} m/s");
+    // Off by default: the paper's sum.
+    let paper = repulse_y(EscapeParams::default());
+    assert!(paper < -7.0, "{paper:.2} m/s");
+}
+
 #[test]
 fn head_on_intruder_is_side_stepped_horizontally() {
     let ctx = PlannerContext::default();

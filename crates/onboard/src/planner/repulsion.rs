@@ -87,6 +87,99 @@ pub fn repulsion_magnitude_mps(
     }
 }
 
+/// The summed repulsion `fr_mps` (m/s) with its speed capped so that it never
+/// pushes the drone past the middle between what it pushes away from and
+/// what lies the other way (our addition, `[planner.escape]
+/// repulsion_to_the_middle`): `surfaces` gives, per view, the unit direction
+/// from the drone toward its nearest point and its clearance from the
+/// collision sphere (m). Along the push `n`, the room is the nearest view
+/// ahead of it, measured along `n` to the plane of its nearest point
+/// (`clear / (toward·n)`, for views with `toward·n` > 0.1), and the drone is
+/// to stop within half of that room less the clearance to the nearest view
+/// behind it (`toward·n < 0`): reacting after `lag_s`, then braking at
+/// `decel_mps2`. Where nothing lies ahead of the push, or for non-finite
+/// input, `fr_mps` is returned as it is; never NaN.
+///
+/// ```
+/// use escapefield_onboard::planner::repulsion_to_the_middle_mps;
+/// use glam::DVec3;
+/// // In a gap, 0.1 m from the left wall's surface and 2.4 m from the right
+/// // one's: pushed right at 7 m/s, it may go only as fast as stops it
+/// // 1.15 m on (0.5 s lag, 3 m/s^2): 1.52 m/s.
+/// let walls = [(DVec3::Y, 0.1), (-DVec3::Y, 2.4)];
+/// let f = repulsion_to_the_middle_mps(DVec3::new(0.0, -7.0, 0.0), walls, 0.5, 3.0);
+/// assert!((f.y + 1.525).abs() < 0.01 && f.x == 0.0);
+/// // Nothing on the right: the push is the paper's.
+/// let f = repulsion_to_the_middle_mps(DVec3::new(0.0, -7.0, 0.0), [(DVec3::Y, 0.1)], 0.5, 3.0);
+/// assert_eq!(f, DVec3::new(0.0, -7.0, 0.0));
+/// ```
+pub fn repulsion_to_the_middle_mps(
+    fr_mps: DVec3,
+    surfaces: impl IntoIterator<Item = (DVec3, f64)>,
+    lag_s: f64,
+    decel_mps2: f64,
+) -> DVec3 {
+    let speed = fr_mps.length();
+    if !positive(speed) || !speed.is_finite() {
+        return fr_mps;
+    }
+    let n = fr_mps / speed;
+    let cap = middle_speed_cap_mps(n, surfaces, lag_s, decel_mps2);
+    if cap < speed {
+        n * cap
+    } else {
+        fr_mps
+    }
+}
+
+/// The speed (m/s) along the unit push `n` from which the drone stops
+/// half-way between the nearest of `surfaces` behind it and the nearest
+/// ahead of it ([`repulsion_to_the_middle_mps`]); infinite where nothing
+/// lies ahead, or for non-finite input. Never NaN.
+fn middle_speed_cap_mps(
+    n: DVec3,
+    surfaces: impl IntoIterator<Item = (DVec3, f64)>,
+    lag_s: f64,
+    decel_mps2: f64,
+) -> f64 {
+    if !n.is_finite() || !positive(decel_mps2) || !decel_mps2.is_finite() {
+        return f64::INFINITY;
+    }
+    let mut room_m = f64::INFINITY;
+    let mut behind_m = f64::INFINITY;
+    for (toward, clear_m) in surfaces {
+        let c = toward.dot(n);
+        if !c.is_finite() || !clear_m.is_finite() {
+            continue;
+        }
+        if c > MIDDLE_MIN_COS {
+            room_m = room_m.min(clear_m.max(0.0) / c);
+        } else if c < 0.0 {
+            behind_m = behind_m.min(clear_m.max(0.0));
+        }
+    }
+    if !room_m.is_finite() {
+        return f64::INFINITY;
+    }
+    let behind_m = if behind_m.is_finite() { behind_m } else { 0.0 };
+    let half_m = 0.5 * (room_m - behind_m);
+    if !positive(half_m) {
+        return 0.0;
+    }
+    // v lag + v^2 / (2 b) = half.
+    let lag = if lag_s.is_finite() {
+        lag_s.max(0.0)
+    } else {
+        0.0
+    };
+    let b = decel_mps2;
+    b * ((lag * lag + 2.0 * half_m / b).sqrt() - lag)
+}
+
+/// Views whose nearest point lies within about 84 degrees of the push count
+/// as lying ahead of it ([`repulsion_to_the_middle_mps`]).
+const MIDDLE_MIN_COS: f64 = 0.1;
+
 /// The unit vector from an obstacle's nearest surface point `nearest_m` to the
 /// drone's centre `drone_m` (n_o); `fallback` when they coincide or are not finite.
 pub fn away_unit(drone_m: DVec3, nearest_m: DVec3, fallback: DVec3) -> DVec3 {

@@ -50,7 +50,10 @@ use super::context::PlannerContext;
 use super::kind::PlannerKind;
 use super::limiter::BRAKE_ACCEL_FACTOR;
 use super::relative::RelativeState;
-use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
+use super::repulsion::{
+    away_unit, closing_speed_mps, repulsion_magnitude_mps, repulsion_to_the_middle_mps,
+    RepulsionParams,
+};
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::views::obstacle_views;
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
@@ -241,6 +244,16 @@ pub struct EscapeParams {
     /// until the first is passed, then gone round on the side that clears
     /// soonest, often too late).
     pub clear_the_next: bool,
+    /// The emergency repulsion pushes to the middle, not into the other
+    /// side (our addition): the summed repulsion of the views not threaded
+    /// is no faster than stops the drone half-way between what it pushes
+    /// away from and the nearest view the other way
+    /// ([`super::repulsion_to_the_middle_mps`], at the braking cap's
+    /// `brake_lag_s` and deceleration). In a gap between two faces the
+    /// paper's push from the nearer one, up to 20 m/s, carried the drone
+    /// across into the other (false, the default: the paper's sum; on, it
+    /// measured no gain on the benchmark, docs/method.md).
+    pub repulsion_to_the_middle: bool,
 }
 
 /// Below this speed the drone's own path is not looked along (`brake_in_path`), m/s.
@@ -338,6 +351,7 @@ impl Default for EscapeParams {
             passage_clearance_m: 0.4,
             round_toward_road: true,
             clear_the_next: true,
+            repulsion_to_the_middle: false,
         }
     }
 }
@@ -1323,6 +1337,9 @@ impl Law for EscapeLaw {
             Cow::Borrowed(_) => &seen,
         };
         let through = self.active.as_ref().filter(|a| a.through);
+        // With `repulsion_to_the_middle` the views' repulsion is summed apart
+        // and capped; without it, summed with the passage's as the paper does.
+        let mut fr_views = DVec3::ZERO;
         for s in repelled {
             if through.is_some_and(|a| overlaps(&a.members, &s.view.members)) {
                 fr += member_repulsion_mps(s.view, input.obstacles, pos, vel, frame.e_par, lim, &p);
@@ -1330,8 +1347,20 @@ impl Law for EscapeLaw {
             }
             let m = repulsion_magnitude_mps(s.clear_m, d0, s.closing_mps, &p.repulsion);
             if m > 0.0 {
-                fr += away_unit(pos, s.view.nearest_m, -frame.e_par) * m;
+                let push = away_unit(pos, s.view.nearest_m, -frame.e_par) * m;
+                if p.repulsion_to_the_middle {
+                    fr_views += push;
+                } else {
+                    fr += push;
+                }
             }
+        }
+        if p.repulsion_to_the_middle {
+            let surfaces = repelled
+                .iter()
+                .filter(|s| !through.is_some_and(|a| overlaps(&a.members, &s.view.members)))
+                .map(|s| (s.toward, s.clear_m));
+            fr += repulsion_to_the_middle_mps(fr_views, surfaces, p.brake_lag_s, decel);
         }
 
         // Eq. 1, gated.
