@@ -97,8 +97,9 @@ pub fn repulsion_magnitude_mps(
 /// (`clear / (toward·n)`, for views with `toward·n` > 0.1), and the drone is
 /// to stop within half of that room less the clearance to the nearest view
 /// behind it (`toward·n < 0`): reacting after `lag_s`, then braking at
-/// `decel_mps2`. Where nothing lies ahead of the push, or for non-finite
-/// input, `fr_mps` is returned as it is; never NaN.
+/// `decel_mps2`. Where nothing lies ahead of the push, or for a non-finite
+/// surface, lag or deceleration, `fr_mps` is returned as it is (so a finite
+/// `fr_mps` gives a finite push, never longer than it).
 ///
 /// ```
 /// use escapefield_onboard::planner::repulsion_to_the_middle_mps;
@@ -224,5 +225,39 @@ impl crate::planner::bounds::CheckedParams for RepulsionParams {
         constant("c7_per_m", self.c7_per_m)?;
         constant("k5", self.k5)?;
         constant("c8_s_per_m", self.c8_s_per_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Non-finite surfaces, lags and decelerations never make the push to
+    /// the middle NaN or longer than the paper's; a drone past the middle
+    /// is not pushed on.
+    #[test]
+    fn the_push_to_the_middle_is_finite_and_never_longer_than_the_papers() {
+        let fr = DVec3::new(0.0, -7.0, 0.0);
+        let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -1.0, 0.0, 1e300];
+        for &clear in &bad {
+            for &lag in &bad {
+                for &decel in &bad {
+                    let walls = [
+                        (DVec3::Y, 0.1),
+                        (-DVec3::Y, clear),
+                        (DVec3::new(f64::NAN, 0.0, 0.0), 1.0),
+                    ];
+                    let f = repulsion_to_the_middle_mps(fr, walls, lag, decel);
+                    assert!(f.is_finite(), "{clear} {lag} {decel}: {f}");
+                    assert!(
+                        f.length() <= fr.length() + 1e-12,
+                        "{clear} {lag} {decel}: {f}"
+                    );
+                }
+            }
+        }
+        // Nearer the other wall than the one pushed from: no push on.
+        let past = [(DVec3::Y, 0.8), (-DVec3::Y, 0.5)];
+        assert_eq!(repulsion_to_the_middle_mps(fr, past, 0.5, 3.0), DVec3::ZERO);
     }
 }
