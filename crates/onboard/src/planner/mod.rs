@@ -201,10 +201,7 @@ pub use kind::{PlannerChoice, PlannerKind, BARE_SUFFIX};
 pub use limiter::{SetpointLimiter, BRAKE_ACCEL_FACTOR, VERTICAL_ACCEL_MPS2};
 pub use registry::build_planner;
 pub use relative::RelativeState;
-pub use repulsion::{
-    away_unit, closing_speed_mps, repulsion_magnitude_mps, repulsion_to_the_middle_mps,
-    RepulsionParams,
-};
+pub use repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 pub use supervisor::{
     Law, LawOutput, Supervised, Supervisor, ALTITUDE_BOUND_GAIN_PER_S, CLIMB_DONE_WITHIN_M,
     HOLD_GAIN_PER_S, HOLD_MAX_SPEED_MPS, MAX_LEAD_S,

@@ -13,6 +13,7 @@
 mod cases;
 mod head_on;
 mod make_way;
+mod middle;
 mod next;
 mod passage;
 mod path_brake;
@@ -21,6 +22,7 @@ mod side;
 mod timing;
 
 pub use cases::{abeam_mps, head_on_mps, sideways_mps};
+pub use middle::repulsion_to_the_middle_mps;
 pub use side::{
     choose_side, choose_side_seen, edge_of, is_horizontal, side_dir, side_option, side_speed,
     SideChoice, SideOption,
@@ -50,10 +52,7 @@ use super::context::PlannerContext;
 use super::kind::PlannerKind;
 use super::limiter::BRAKE_ACCEL_FACTOR;
 use super::relative::RelativeState;
-use super::repulsion::{
-    away_unit, closing_speed_mps, repulsion_magnitude_mps, repulsion_to_the_middle_mps,
-    RepulsionParams,
-};
+use super::repulsion::{away_unit, closing_speed_mps, repulsion_magnitude_mps, RepulsionParams};
 use super::supervisor::{Law, LawOutput, Supervised};
 use super::views::obstacle_views;
 use super::{EscapeCase, Forces, PlanInput, Side, Status};
@@ -248,7 +247,7 @@ pub struct EscapeParams {
     /// side (our addition): the summed repulsion of the views not threaded
     /// is no faster than stops the drone half-way between what it pushes
     /// away from and the nearest view the other way
-    /// ([`super::repulsion_to_the_middle_mps`], at the braking cap's
+    /// ([`repulsion_to_the_middle_mps`], at the braking cap's
     /// `brake_lag_s` and deceleration). In a gap between two faces the
     /// paper's push from the nearer one, up to 20 m/s, carried the drone
     /// across into the other (false, the default: the paper's sum; on, it
@@ -1337,11 +1336,13 @@ impl Law for EscapeLaw {
             Cow::Borrowed(_) => &seen,
         };
         let through = self.active.as_ref().filter(|a| a.through);
+        let threaded =
+            |s: &Seen<'_>| through.is_some_and(|a| overlaps(&a.members, &s.view.members));
         // With `repulsion_to_the_middle` the views' repulsion is summed apart
         // and capped; without it, summed with the passage's as the paper does.
         let mut fr_views = DVec3::ZERO;
         for s in repelled {
-            if through.is_some_and(|a| overlaps(&a.members, &s.view.members)) {
+            if threaded(s) {
                 fr += member_repulsion_mps(s.view, input.obstacles, pos, vel, frame.e_par, lim, &p);
                 continue;
             }
@@ -1358,7 +1359,7 @@ impl Law for EscapeLaw {
         if p.repulsion_to_the_middle {
             let surfaces = repelled
                 .iter()
-                .filter(|s| !through.is_some_and(|a| overlaps(&a.members, &s.view.members)))
+                .filter(|s| !threaded(s))
                 .map(|s| (s.toward, s.clear_m));
             fr += repulsion_to_the_middle_mps(fr_views, surfaces, p.brake_lag_s, decel);
         }
