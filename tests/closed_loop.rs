@@ -130,6 +130,43 @@ fn the_side_step_of_the_box_starts_farther_out_at_20_mps_than_at_5_mps() {
     );
 }
 
+/// The fastest horizontal speed the vehicle flew in `log` after `from_s`, m/s.
+fn top_speed_mps(log: &escapefield_sim::log::RunLog, from_s: f64) -> f64 {
+    log.rows
+        .iter()
+        .filter(|r| r.t_s >= from_s)
+        .map(|r| r.vel_mps.truncate().length())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_wall_met_in_the_catch_up_at_20_mps_is_climbed_because_the_setpoint_keeps_to_the_range_speed() {
+    use escapefield_onboard::pilot::ShieldAction;
+    let s = load("tests/wall-in-the-catch-up-20mps.toml");
+    assert!(s.shield.range_speed && !s.shield.enabled);
+    let log = escapefield_sim::run(&s, PlannerKind::Escape).expect("run");
+    let m = compute_metrics(&log);
+    assert!(m.completed, "outcome {}", m.outcome);
+    assert!(
+        log.rows
+            .iter()
+            .any(|r| r.shield == ShieldAction::RangeSpeed),
+        "the range speed never held the setpoint"
+    );
+    // The quadrotor overshoots a held setpoint a little; the planner alone
+    // flew at 22 m/s and more into the lidar's 40 m.
+    let held = top_speed_mps(&log, 0.0);
+    assert!(held < 21.5, "flew at {held:.2} m/s");
+
+    let mut alone = s.clone();
+    alone.shield.range_speed = false;
+    let log = escapefield_sim::run(&alone, PlannerKind::Escape).expect("run");
+    let m = compute_metrics(&log);
+    assert!(m.collided, "outcome {}", m.outcome);
+    let top = top_speed_mps(&log, 0.0);
+    assert!(top > 22.0, "flew at {top:.2} m/s");
+}
+
 #[test]
 fn a_wall_too_wide_to_side_step_in_range_at_20_mps_is_passed_because_the_drone_slows() {
     let s = load("tests/wide-wall-20mps.toml");
@@ -432,13 +469,21 @@ fn a_crosser_met_at_20_mps_is_not_raced_to_the_side_it_is_heading_for() {
 }
 
 /// With every side of the crosser's swept view an option, the side-step
-/// races it and is hit.
+/// races it and is hit, at the 23 m/s the planner asks for. (Held to the
+/// range speed, `[shield] range_speed`, the drone meets it slower and
+/// passes it on either setting.)
 #[test]
 fn with_every_side_an_option_the_crosser_at_20_mps_is_hit() {
-    assert_hit_with_setting(
+    let mut s = with_escape_setting(
         "tests/crosser-at-20mps.toml",
         "pass_behind_crossers = false",
     );
+    s.shield.range_speed = false;
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(m.collided, "outcome {}", m.outcome);
+    s.shield.range_speed = true;
+    let m = fly(&s, PlannerKind::Escape);
+    assert!(!m.collided, "outcome {}", m.outcome);
 }
 
 /// The paper's geometry of the instant is one setting away, and it is what

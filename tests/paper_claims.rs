@@ -183,29 +183,61 @@ fn experiment_2_box_is_avoided_at_15_mps() {
 
 /// Claim 2.4, "the box is avoided at 20 m/s", does not reproduce: the GME is
 /// not kept within 50 m, and cannot be (the paper's drone climbs 10 m first,
-/// so the GME is about 80 m ahead when the drone sets off, and at the 25 m/s
-/// speed limit the drone gains at most 5 m/s on it; the report says so).
-/// Asserted are the claim's other two conditions, no collision and a
-/// clearance of at least 0.8 d0, and that the drone closes on the GME by
-/// more than 10 m over the run.
+/// so the GME is about 80 m ahead when the drone sets off; the report says
+/// so). Asserted are the claim's other two conditions, no collision and a
+/// clearance of at least 0.8 d0; that the drone follows at the speed it can
+/// stop from within its lidar's range (`[shield] range_speed`, 20.6 m/s,
+/// which gains only 0.6 m/s on the GME), not faster; and that with that
+/// rule off, at the 25 m/s speed limit, it closes on the GME by more than
+/// 10 m over the run and passes the box all the same.
 #[test]
-fn experiment_2_box_is_passed_without_collision_with_a_clearance_of_at_least_0_8_d0_at_20_mps_closing_on_the_gme(
+fn experiment_2_box_is_passed_without_collision_with_a_clearance_of_at_least_0_8_d0_at_20_mps_at_the_range_speed(
 ) {
     assert_met("2.4", NO_COLLISION);
     assert_met("2.4", CLEARANCE);
+    use escapefield_sim::log::{LogRow, RunLog};
+    fn gap(row: &LogRow) -> f64 {
+        (row.follow_m - row.pos_m).length()
+    }
+    /// The gap to the follow point when the climb ends, and the rows from then on.
+    fn climbed(log: &RunLog, min_altitude_m: f64) -> (f64, &[LogRow]) {
+        let row = log
+            .rows
+            .iter()
+            .position(|row| row.pos_m.z >= min_altitude_m - 0.5)
+            .expect("the climb ends");
+        (gap(&log.rows[row]), &log.rows[row..])
+    }
+    fn top_speed(rows: &[LogRow]) -> f64 {
+        rows.iter()
+            .map(|r| r.vel_mps.truncate().length())
+            .fold(0.0, f64::max)
+    }
     let r = exp2(3);
-    let gap = |row: &escapefield_sim::log::LogRow| (row.follow_m - row.pos_m).length();
-    let climbed = r
-        .log
-        .rows
-        .iter()
-        .find(|row| row.pos_m.z >= r.scenario().drone.min_altitude_m - 0.5)
-        .expect("the climb ends");
-    let last = r.log.rows.last().expect("rows");
+    let s = r.scenario();
+    assert!(s.shield.range_speed && !s.shield.enabled);
+    let range_mps = s
+        .onboard()
+        .pilot_config(Default::default())
+        .shield
+        .max_speed_in_range_mps(s.drone.radius_m, 1.0 / s.drone.control_rate_hz);
+    let (_, after) = climbed(&r.log, s.drone.min_altitude_m);
+    let top = top_speed(after);
     assert!(
-        gap(last) < gap(climbed) - 10.0,
-        "the drone did not close on the GME: {:.1} m behind after the climb, {:.1} m at the end",
-        gap(climbed),
+        top <= range_mps + 1.0,
+        "flew at {top:.2} m/s, the range speed is {range_mps:.2} m/s"
+    );
+
+    let mut alone = s.clone();
+    alone.shield.range_speed = false;
+    let log = escapefield_sim::run(&alone, PlannerKind::Escape).expect("run");
+    let (gap_climbed, after) = climbed(&log, s.drone.min_altitude_m);
+    let last = log.rows.last().expect("rows");
+    assert!(log.collision.is_none(), "{:?}", log.collision);
+    assert!(top_speed(after) > range_mps + 1.0);
+    assert!(
+        gap(last) < gap_climbed - 10.0,
+        "the drone did not close on the GME: {gap_climbed:.1} m behind after the climb, {:.1} m at the end",
         gap(last)
     );
 }

@@ -258,15 +258,74 @@ fn it_is_off_by_default() {
 }
 
 #[test]
-fn disabled_it_passes_anything_finite() {
+fn disabled_and_without_the_range_speed_it_passes_anything_finite() {
     let mut s = Shield::new(ShieldConfig {
         enabled: false,
+        range_speed: false,
         ..ShieldConfig::default()
     });
     let v = DVec3::new(20.0, 0.0, 0.0);
     let wall = [wall_across(1, 5.0, -30.0, 30.0)];
     let (out, action) = s.apply(v, at_10m(), v, &wall, &VehicleLimits::default(), DT_S);
     assert_eq!((out, action), (v, ShieldAction::Passed));
+}
+
+#[test]
+fn disabled_it_still_holds_the_setpoint_to_the_speed_it_can_stop_from_within_the_range() {
+    let cfg = ShieldConfig::default();
+    assert!(!cfg.enabled && cfg.range_speed);
+    let lim = VehicleLimits::default();
+    let vmax = cfg.max_speed_in_range_mps(lim.radius_m, DT_S);
+    let mut s = Shield::new(cfg);
+    let wanted = DVec3::new(24.0, 7.0, 1.5);
+    // At the range speed already: held to it, its direction and climb kept.
+    let vel = DVec3::new(vmax, 0.0, 0.0);
+    let (out, action) = s.apply(wanted, at_10m(), vel, &[], &lim, DT_S);
+    assert_eq!(action, ShieldAction::RangeSpeed);
+    assert!((out.truncate().length() - vmax).abs() < 1e-9, "{out}");
+    assert!(
+        out.truncate()
+            .normalize()
+            .dot(wanted.truncate().normalize())
+            > 1.0 - 1e-12
+    );
+    assert_eq!(out.z, wanted.z);
+    // Faster than it: sent twice the excess below it.
+    let (out, _) = s.apply(wanted, at_10m(), vel * 1.05, &[], &lim, DT_S);
+    assert!((out.truncate().length() - 0.9 * vmax).abs() < 1e-9, "{out}");
+    // Still accelerating from 10 m/s: the planner's 25 m/s go out as asked.
+    let (out, action) = s.apply(
+        wanted,
+        at_10m(),
+        DVec3::new(10.0, 0.0, 0.0),
+        &[],
+        &lim,
+        DT_S,
+    );
+    assert_eq!((out, action), (wanted, ShieldAction::Passed));
+    // The oracle has no range: nothing is held.
+    let mut oracle = Shield::new(ShieldConfig {
+        sensor_range_m: f64::INFINITY,
+        ..cfg
+    });
+    let (out, action) = oracle.apply(wanted, at_10m(), vel, &[], &lim, DT_S);
+    assert_eq!((out, action), (wanted, ShieldAction::Passed));
+    // A huge setpoint is held like any other; a vehicle velocity that is not
+    // finite counts as rest (the setpoint at most three times the range speed).
+    let (out, _) = s.apply(DVec3::new(1e300, 0.0, 0.0), at_10m(), vel, &[], &lim, DT_S);
+    assert!((out.length() - vmax).abs() < 1e-9, "{out}");
+    let (out, _) = s.apply(
+        wanted * 10.0,
+        at_10m(),
+        DVec3::splat(f64::NAN),
+        &[],
+        &lim,
+        DT_S,
+    );
+    assert!(
+        out.is_finite() && out.truncate().length() <= 3.0 * vmax + 1e-9,
+        "{out}"
+    );
 }
 
 #[test]

@@ -184,8 +184,10 @@ impl Variant {
                     };
                     table.insert(key.to_string(), v);
                 }
-                // The braking guarantee is ours too: the paper's planner alone.
+                // The braking guarantee and the range speed are ours too:
+                // the paper's planner alone.
                 scenario.shield.enabled = false;
+                scenario.shield.range_speed = false;
                 scenario.name.push_str("-as-published");
                 scenario
             }

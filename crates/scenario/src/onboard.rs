@@ -78,6 +78,7 @@ impl OnboardTables {
             failsafe,
             shield: ShieldConfig {
                 enabled: sh.enabled,
+                range_speed: sh.range_speed,
                 min_clearance_m: sh.min_clearance_m,
                 reaction_s: sh.reaction_s,
                 max_tilt_deg: self.drone.max_tilt_deg,

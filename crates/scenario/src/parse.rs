@@ -33,6 +33,7 @@ const TOP_KEYS: &[&str] = &[
 ];
 const SHIELD_KEYS: &[&str] = &[
     "enabled",
+    "range_speed",
     "min_clearance_m",
     "reaction_s",
     "brake_fraction",
@@ -455,6 +456,7 @@ fn shield(t: &Table<'_, '_>) -> Result<ShieldCfg, ScenarioError> {
     let sensor_range_m = t.opt_num("sensor_range_m", Bound::PositiveMax(10_000.0))?;
     Ok(ShieldCfg {
         enabled: t.boolean("enabled", d.enabled)?,
+        range_speed: t.boolean("range_speed", d.range_speed)?,
         min_clearance_m: t.num(
             "min_clearance_m",
             d.min_clearance_m,

@@ -45,6 +45,9 @@ pub struct Scenario {
 pub struct ShieldCfg {
     /// On under every planner (`false`: the planner alone, the paper's behaviour).
     pub enabled: bool,
+    /// With `enabled = false`, the horizontal setpoint still no faster than
+    /// the vehicle can stop from within the sensor's range (`false`: the paper's).
+    pub range_speed: bool,
     /// Clearance kept beyond the drone's radius at the end of every stop, m.
     pub min_clearance_m: f64,
     /// The vehicle's reaction time constant, s.
@@ -66,6 +69,7 @@ impl Default for ShieldCfg {
         let d = escapefield_onboard::pilot::ShieldConfig::default();
         Self {
             enabled: d.enabled,
+            range_speed: d.range_speed,
             min_clearance_m: d.min_clearance_m,
             reaction_s: d.reaction_s,
             brake_fraction: d.brake_fraction,

@@ -96,7 +96,11 @@ pub fn to_toml_string(s: &Scenario) -> String {
     let _ = writeln!(o, "climb_first = {}\nyaw = \"{yaw}\"", f.climb_first);
 
     let sh = &s.shield;
-    let _ = writeln!(o, "\n[shield]\nenabled = {}", sh.enabled);
+    let _ = writeln!(
+        o,
+        "\n[shield]\nenabled = {}\nrange_speed = {}",
+        sh.enabled, sh.range_speed
+    );
     for (k, x) in [
         ("min_clearance_m", sh.min_clearance_m),
         ("reaction_s", sh.reaction_s),

@@ -208,6 +208,7 @@ fn random_scenario(rng: &mut ChaCha8Rng) -> Scenario {
         sensor_range_m: r.random_bool(0.5).then(|| any_f64(&mut r, 1.0, 100.0)),
         scan_period_s: r.random_bool(0.5).then(|| any_f64(&mut r, 0.0, 1.0)),
         velocity_gain_per_s: any_f64(&mut r, 0.1, 10.0),
+        range_speed: r.random_bool(0.5),
     };
     // The fault keys, from a third stream.
     let mut r = ChaCha8Rng::seed_from_u64(s.seed ^ 0xFA17);

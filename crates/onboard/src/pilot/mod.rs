@@ -25,7 +25,7 @@ use crate::perception::{ExactObstacle, LidarScan, Perception, PerceptionConfig, 
 use crate::planner::{Directive, PlanInput, PlanOutput, Planner};
 use crate::types::{FollowConfig, Setpoint, VehicleLimits, VehicleState};
 
-pub use shield::{Shield, ShieldAction, ShieldConfig};
+pub use shield::{range_speed_limited, Shield, ShieldAction, ShieldConfig};
 pub use status::PilotStatus;
 pub use vertical::{Facing, VerticalReading, DOWN_GROUND_BAND_M, DOWN_OBSTACLE_ID, UP_OBSTACLE_ID};
 
@@ -100,6 +100,7 @@ impl PilotConfig {
     pub fn flown_as(mut self, choice: crate::planner::PlannerChoice) -> Self {
         if choice.bare {
             self.shield.enabled = false;
+            self.shield.range_speed = false;
         }
         self
     }

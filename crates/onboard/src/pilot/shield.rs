@@ -139,6 +139,12 @@ pub struct ShieldConfig {
     /// `MPC_XY_VEL_P_ACC`): below `decel / gain` the vehicle brakes at only
     /// `gain` times its speed.
     pub velocity_gain_per_s: f64,
+    /// With the guarantee off, the horizontal setpoint is still held to the
+    /// speed from which the vehicle stops within the sensor's range
+    /// ([`ShieldConfig::max_speed_in_range_mps`], less twice the vehicle's
+    /// excess over it; docs/method.md, "Never faster than the range
+    /// allows"). `false`: the planner's speed as it asks (the paper's).
+    pub range_speed: bool,
 }
 
 impl Default for ShieldConfig {
@@ -159,6 +165,7 @@ impl Default for ShieldConfig {
             sensor_range_m: 40.0,
             scan_period_s: 0.1,
             velocity_gain_per_s: 1.8,
+            range_speed: true,
         }
     }
 }
@@ -270,6 +277,10 @@ pub enum ShieldAction {
     /// Not even rest keeps the margin (too fast or too near already, or a
     /// mover closing): the setpoint backs away from the nearest threat.
     CannotStop,
+    /// With the guarantee off, the horizontal setpoint was held to the speed
+    /// from which the vehicle stops within the sensor's range
+    /// ([`ShieldConfig::range_speed`]).
+    RangeSpeed,
 }
 
 impl ShieldAction {
@@ -284,8 +295,55 @@ impl ShieldAction {
             ShieldAction::Passed => "",
             ShieldAction::Limited => "limited",
             ShieldAction::CannotStop => "cannot-stop",
+            ShieldAction::RangeSpeed => "range-speed",
         }
     }
+}
+
+/// How far above the range speed a vehicle's excess sets its setpoint
+/// below it, dimensionless (as the escape's braking cap,
+/// `brake_excess_gain`): a vehicle slower than the range speed may be sent
+/// up to this many times its shortfall above it, so that it reaches the
+/// range speed at its usual acceleration; one faster is sent this many
+/// times its excess below it.
+const RANGE_EXCESS_GAIN: f64 = 2.0;
+
+/// `wanted_mps` with its horizontal part no faster than the range speed
+/// `range_mps` (m/s) corrected by the vehicle's own horizontal speed
+/// (`vel_mps`): at most `range + gain (range - |v|)`, never below zero.
+/// Direction and vertical part are kept.
+///
+/// ```
+/// use escapefield_onboard::pilot::range_speed_limited;
+/// use glam::DVec3;
+/// // Flying at the range speed: the setpoint is held to it.
+/// let (u, _) = range_speed_limited(DVec3::new(25.0, 0.0, 1.0), DVec3::new(20.0, 0.0, 0.0), 20.0);
+/// assert!((u.x - 20.0).abs() < 1e-9 && u.z == 1.0);
+/// // Well below it: the setpoint goes out as it was.
+/// let v = DVec3::new(25.0, 0.0, 0.0);
+/// assert_eq!(range_speed_limited(v, DVec3::new(5.0, 0.0, 0.0), 20.0).0, v);
+/// ```
+pub fn range_speed_limited(
+    wanted_mps: DVec3,
+    vel_mps: DVec3,
+    range_mps: f64,
+) -> (DVec3, ShieldAction) {
+    // `hypot`, not `length`: no overflow for a setpoint near f64's limit.
+    let v_h = if vel_mps.is_finite() {
+        vel_mps.x.hypot(vel_mps.y)
+    } else {
+        0.0
+    };
+    let cap = (range_mps + RANGE_EXCESS_GAIN * (range_mps - v_h)).max(0.0);
+    let h = wanted_mps.x.hypot(wanted_mps.y);
+    if !(wanted_mps.is_finite() && cap.is_finite() && h > cap) {
+        return (wanted_mps, ShieldAction::Passed);
+    }
+    let k = cap / h;
+    (
+        DVec3::new(wanted_mps.x * k, wanted_mps.y * k, wanted_mps.z),
+        ShieldAction::RangeSpeed,
+    )
 }
 
 /// The braking guarantee: its constants, its scratch space and the one thing
@@ -493,6 +551,13 @@ impl Shield {
         limits: &VehicleLimits,
         dt_s: f64,
     ) -> (DVec3, ShieldAction) {
+        if !self.cfg.enabled && self.cfg.range_speed {
+            let radius_m = finite_or(limits.radius_m, 0.0).max(0.0);
+            let range_mps = self
+                .cfg
+                .max_speed_in_range_mps(radius_m, finite_or(dt_s, 0.05).clamp(0.0, 1.0));
+            return range_speed_limited(wanted_mps, vel_mps, range_mps);
+        }
         if !(self.cfg.enabled && wanted_mps.is_finite() && pos_m.is_finite()) {
             return (wanted_mps, ShieldAction::Passed);
         }
