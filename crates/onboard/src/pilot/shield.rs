@@ -42,6 +42,11 @@
 //! from step to step), and the action says so. A drone already inside the
 //! margin is sent out the same way unless the planner's setpoint leaves at
 //! 0.5 m/s or more (at rest it would drift).
+//!
+//! With the guarantee off (the default for now), `range_speed` (on by
+//! default) still holds the horizontal setpoint to that range speed,
+//! corrected by the vehicle's own speed ([`range_speed_limited`]), so that
+//! no planner flies faster than it can stop within what the sensor can show.
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -300,12 +305,11 @@ impl ShieldAction {
     }
 }
 
-/// How far above the range speed a vehicle's excess sets its setpoint
-/// below it, dimensionless (as the escape's braking cap,
-/// `brake_excess_gain`): a vehicle slower than the range speed may be sent
-/// up to this many times its shortfall above it, so that it reaches the
-/// range speed at its usual acceleration; one faster is sent this many
-/// times its excess below it.
+/// Gain of the range speed's correction by the vehicle's own speed,
+/// dimensionless (as the escape's braking cap, `brake_excess_gain`): a
+/// vehicle short of the range speed may be sent this many times its
+/// shortfall above it, so that it speeds up at its usual rate; one over it
+/// is sent this many times its excess below it.
 const RANGE_EXCESS_GAIN: f64 = 2.0;
 
 /// `wanted_mps` with its horizontal part no faster than the range speed
