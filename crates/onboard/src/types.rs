@@ -76,6 +76,12 @@ impl Default for VehicleLimits {
 }
 
 impl VehicleLimits {
+    /// The time between planner steps, s (`1 / control_rate_hz`, the rate
+    /// taken as at least 1e-3 Hz).
+    pub fn control_period_s(&self) -> f64 {
+        1.0 / self.control_rate_hz.max(1e-3)
+    }
+
     /// Clamps a velocity to these limits: horizontal norm to `max_speed_mps`,
     /// vertical to `[-descent_speed_mps, climb_speed_mps]`; any non-finite
     /// component becomes 0. The result is always finite.

@@ -249,7 +249,7 @@ impl<'a> Fly<'a> {
         }
         let pilot = cfg.pilot(planner_choice)?;
         let link = Link::open(&args.connect)?;
-        let period_s = 1.0 / pilot.config().limits.control_rate_hz.max(1e-3);
+        let period_s = pilot.config().limits.control_period_s();
         Ok(Fly {
             cfg,
             arm_and_takeoff: args.arm_and_takeoff,

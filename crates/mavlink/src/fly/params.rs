@@ -183,10 +183,9 @@ impl Fly<'_> {
                 .cfg
                 .onboard_with(drone.clone(), shield)
                 .pilot_config(self.cfg.failsafe);
-            let dt_s = 1.0 / pilot.limits.control_rate_hz.max(1e-3);
             let v = pilot
                 .shield
-                .max_speed_in_range_mps(pilot.limits.radius_m, dt_s);
+                .range_speed_for(&pilot.limits, pilot.limits.control_period_s());
             if v.is_finite() {
                 self.event(format!(
                     "range speed: at most {v:.1} m/s horizontally, to stop within the {:.0} m sensor range braking at {:.2} m/s^2 ([shield] range_speed)",

@@ -364,7 +364,7 @@ impl Pilot {
             },
             directive,
         );
-        let dt_s = 1.0 / self.cfg.limits.control_rate_hz.max(1e-3);
+        let dt_s = self.cfg.limits.control_period_s();
         let (vel_mps, shield) = self.shield.apply(
             plan.setpoint.vel_mps,
             vehicle.pos_m,

@@ -230,6 +230,24 @@ impl ShieldConfig {
         lo
     }
 
+    /// [`Self::max_speed_in_range_mps`] for a drone with `limits` (its
+    /// radius) steered every `dt_s` (s), each taken as 0 when not finite or
+    /// negative, the period also at most 1 s; m/s.
+    ///
+    /// ```
+    /// use escapefield_onboard::pilot::ShieldConfig;
+    /// use escapefield_onboard::types::VehicleLimits;
+    /// let c = ShieldConfig::default();
+    /// let lim = VehicleLimits::default();
+    /// assert_eq!(c.range_speed_for(&lim, 0.05), c.max_speed_in_range_mps(0.3, 0.05));
+    /// ```
+    pub fn range_speed_for(&self, limits: &VehicleLimits, dt_s: f64) -> f64 {
+        self.max_speed_in_range_mps(
+            finite_or(limits.radius_m, 0.0).max(0.0),
+            finite_or(dt_s, 0.05).clamp(0.0, 1.0),
+        )
+    }
+
     /// How far the vehicle runs braking from `speed_mps` to rest, m: at the
     /// braking deceleration down to `decel / velocity_gain_per_s`, then
     /// slowing as the autopilot's velocity loop does, at `gain` times its
@@ -370,6 +388,10 @@ pub struct Shield {
     /// The highest steady speed whose stop fits in the sensor's range this
     /// step, m/s ([`ShieldConfig::max_speed_in_range_mps`]).
     range_speed_mps: f64,
+    /// The last range speed worked out and the radius and control period
+    /// (their bits) it was worked out for: the same each step of a flight,
+    /// so its bisection runs once.
+    range_memo: Option<(u64, u64, f64)>,
     /// The side-step last sent as a side-keeping stop, m/s: offered again
     /// the next step, so that a brake begun round a face goes on round it
     /// whatever the planner asks next.
@@ -529,11 +551,26 @@ impl Shield {
             v0: DVec3::ZERO,
             rest_far_m: 0.0,
             range_speed_mps: f64::INFINITY,
+            range_memo: None,
             kept_side_mps: None,
             kept_dodge: None,
             near: Vec::new(),
             exact: Vec::new(),
             cut_near: Vec::new(),
+        }
+    }
+
+    /// [`ShieldConfig::range_speed_for`], worked out again only when the
+    /// radius or the period changed, m/s.
+    fn range_speed(&mut self, limits: &VehicleLimits, dt_s: f64) -> f64 {
+        let key = (limits.radius_m.to_bits(), dt_s.to_bits());
+        match self.range_memo {
+            Some((r, d, v)) if (r, d) == key => v,
+            _ => {
+                let v = self.cfg.range_speed_for(limits, dt_s);
+                self.range_memo = Some((key.0, key.1, v));
+                v
+            }
         }
     }
 
@@ -556,10 +593,7 @@ impl Shield {
         dt_s: f64,
     ) -> (DVec3, ShieldAction) {
         if !self.cfg.enabled && self.cfg.range_speed {
-            let radius_m = finite_or(limits.radius_m, 0.0).max(0.0);
-            let range_mps = self
-                .cfg
-                .max_speed_in_range_mps(radius_m, finite_or(dt_s, 0.05).clamp(0.0, 1.0));
+            let range_mps = self.range_speed(limits, dt_s);
             return range_speed_limited(wanted_mps, vel_mps, range_mps);
         }
         if !(self.cfg.enabled && wanted_mps.is_finite() && pos_m.is_finite()) {
@@ -577,9 +611,7 @@ impl Shield {
         self.margin_m = PLAN_MARGIN_S * vel.length();
         (self.p0, self.v0) = (pos_m, vel);
         self.rest_far_m = self.path(DVec3::ZERO).horizontal_reach_m();
-        self.range_speed_mps = self
-            .cfg
-            .max_speed_in_range_mps(finite_or(limits.radius_m, 0.0).max(0.0), self.dt_s);
+        self.range_speed_mps = self.range_speed(limits, self.dt_s);
         let kept = self.kept_side_mps.take();
         let mut dodge = None;
         let reach_m = self.reach_m(u) + self.keep_m + self.margin_m;
