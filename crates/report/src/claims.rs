@@ -11,6 +11,7 @@
 //! tests (`tests/paper_claims.rs`) call them on the runs they fly, so the
 //! thresholds below are the only ones.
 
+use escapefield_eval::metrics::{GME_LOST_AFTER_CLIMB_S, GME_LOST_DISTANCE_M};
 use escapefield_eval::{Metrics, ObstacleMetrics, PassSide};
 use escapefield_onboard::planner::apf::ApfParams;
 use escapefield_onboard::planner::PlannerKind;
@@ -41,6 +42,9 @@ pub struct RunFacts<'a> {
     pub max_x_m: f64,
     /// When the first head-on side-step started (see [`SideStepStart`]).
     pub side_step_start: Option<SideStepStart>,
+    /// How far the drone was from the follow point when its climb ended
+    /// (it first came within 0.5 m of its minimum altitude), m.
+    pub climb_gap_m: Option<f64>,
 }
 
 /// A side-step that began at most this long after its obstacle came within
@@ -98,6 +102,12 @@ impl<'a> RunFacts<'a> {
                 .map(|row| row.pos_m.x)
                 .fold(f64::NEG_INFINITY, f64::max),
             side_step_start: side_step_start(r, s.drone.radius_m, s.sensor.range_m),
+            climb_gap_m: r
+                .log
+                .rows
+                .iter()
+                .find(|row| row.pos_m.z >= s.drone.min_altitude_m - 0.5)
+                .map(|row| (row.follow_m - row.pos_m).length()),
         }
     }
 
@@ -728,6 +738,48 @@ pub fn box_feasibility_text(s: &Scenario) -> String {
     )
 }
 
+/// Why a run that lost the GME could not catch up: how far behind the
+/// follow point its climb left it and how much faster than the GME it may
+/// fly (its speed limit, or the range speed where `[shield] range_speed`
+/// holds it to that); `None` for a run that kept the GME or has no climb.
+pub fn catch_up_text(r: &RunFacts<'_>) -> Option<String> {
+    let gap_m = r.climb_gap_m.filter(|_| r.metrics.gme_lost)?;
+    let s = r.scenario();
+    let v = gme_speed_mps(s);
+    let pilot = s.onboard().pilot_config(Default::default());
+    let range_mps = if pilot.shield.range_speed && !pilot.shield.enabled {
+        pilot
+            .shield
+            .range_speed_for(&pilot.limits, pilot.limits.control_period_s())
+    } else {
+        f64::INFINITY
+    };
+    let (top_mps, why) = if range_mps < s.drone.max_speed_mps {
+        (
+            range_mps,
+            "the speed it stops from within the lidar's range",
+        )
+    } else {
+        (s.drone.max_speed_mps, "its speed limit")
+    };
+    let gain_mps = top_mps - v;
+    let behind = format!(
+        "Its climb left it {} behind the follow point, and it may fly at most {top_mps:.1} m/s \
+         ({why})",
+        m(gap_m)
+    );
+    Some(if gain_mps > 0.0 {
+        format!(
+            "{behind}, {gain_mps:.1} m/s faster than the GME: at least {:.0} s to come within \
+             {GME_LOST_DISTANCE_M:.0} m, where the GME counts as lost from {GME_LOST_AFTER_CLIMB_S:.0} s \
+             after the climb on",
+            (gap_m - GME_LOST_DISTANCE_M).max(0.0) / gain_mps
+        )
+    } else {
+        format!("{behind}, no faster than the GME: it cannot catch up")
+    })
+}
+
 /// Claims 2.1 to 2.5, from the escape planner's runs of experiment 2, one
 /// per speed in the order of [`EXP2_FILES`].
 pub fn exp2_claims(runs: &[RunFacts<'_>]) -> Result<Vec<Claim>, ReportError> {
@@ -779,7 +831,11 @@ pub fn exp2_claims(runs: &[RunFacts<'_>]) -> Result<Vec<Claim>, ReportError> {
             m(clearance_floor_m(s))
         );
         let measured = format!("{}; {}", outcome_text(r.metrics), obstacle_text(&p, o));
-        out.push(c.claim(head, expected, measured, Some(box_feasibility_text(s))));
+        let why = match catch_up_text(r) {
+            Some(t) => format!("{}. {t}", box_feasibility_text(s)),
+            None => box_feasibility_text(s),
+        };
+        out.push(c.claim(head, expected, measured, Some(why)));
     }
     let mut c = Checks::default();
     for w in turns.windows(2) {
@@ -1409,6 +1465,7 @@ mod tests {
             passages,
             max_x_m: 500.0,
             side_step_start: None,
+            climb_gap_m: None,
         }
     }
 
@@ -1578,5 +1635,37 @@ mod tests {
         passages.truncate(2);
         let err = exp1_claims(&facts(&s, &mt, passages)).unwrap_err();
         assert!(err.to_string().contains("hand-made/escape"), "{err}");
+    }
+
+    #[test]
+    fn a_gme_lost_in_the_catch_up_says_how_far_behind_and_how_much_faster_it_may_fly() {
+        let s = scenario(EXP2_FILES[3]);
+        let mut mt = metrics(vec![], 0);
+        assert_eq!(catch_up_text(&facts(&s, &mt, vec![])), None);
+        mt.gme_lost = true;
+        mt.completed = false;
+        // No climb in the log: nothing to say.
+        assert_eq!(catch_up_text(&facts(&s, &mt, vec![])), None);
+        let held = RunFacts {
+            climb_gap_m: Some(85.0),
+            ..facts(&s, &mt, vec![])
+        };
+        let t = catch_up_text(&held).expect("a reason");
+        assert!(
+            t.contains("85.00 m") && t.contains("20.6 m/s") && t.contains("lidar's range"),
+            "{t}"
+        );
+        let mut alone = s.clone();
+        alone.shield.range_speed = false;
+        let t = catch_up_text(&RunFacts {
+            climb_gap_m: Some(85.0),
+            ..facts(&alone, &mt, vec![])
+        })
+        .expect("a reason");
+        // 35 m to make up at 25 - 20 m/s.
+        assert!(
+            t.contains("25.0 m/s") && t.contains("speed limit") && t.contains("at least 7 s"),
+            "{t}"
+        );
     }
 }
