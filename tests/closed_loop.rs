@@ -801,3 +801,39 @@ fn with_the_next_pole_left_until_the_first_is_passed_it_is_hit() {
         "clear_the_next = false",
     );
 }
+
+/// A pole beside the road 2 m beyond the goal line of the side-step round a
+/// pole on it (`forest` seed 70 at 20 m/s): looked for in the side-step's
+/// sweep (`clear_the_next_beside`), it is planned for and both are passed.
+#[test]
+fn a_pole_beside_the_road_in_the_side_step_s_sweep_is_planned_for_on_the_way_past() {
+    assert_escape_completes("tests/pole-beside-the-goal-line-20mps.toml", 0.8);
+}
+
+/// The same with only the corridor ahead searched: the pole beside is not
+/// looked at, and the drone flies into it from the first one's goal line.
+#[test]
+fn with_only_the_corridor_searched_the_pole_beside_the_goal_line_is_hit() {
+    assert_hit_with_setting(
+        "tests/pole-beside-the-goal-line-20mps.toml",
+        "clear_the_next_beside = false",
+    );
+}
+
+/// A pole beside the road cleared on the right while the side-step round a
+/// pole on the road was in force (`forest` seed 29 at 20 m/s): its own
+/// escape keeps the right (`next_keeps_side`) and it is passed.
+#[test]
+fn the_next_pole_cleared_on_a_side_keeps_that_side_in_its_own_escape() {
+    assert_escape_completes("tests/next-pole-keeps-the-side-20mps.toml", 0.6);
+}
+
+/// The same with its side chosen afresh once the first is passed: back
+/// across toward the gap, and the drone hits it.
+#[test]
+fn with_its_side_chosen_afresh_the_next_pole_is_hit_going_back_across() {
+    assert_hit_with_setting(
+        "tests/next-pole-keeps-the-side-20mps.toml",
+        "next_keeps_side = false",
+    );
+}

@@ -243,6 +243,18 @@ pub struct EscapeParams {
     /// until the first is passed, then gone round on the side that clears
     /// soonest, often too late).
     pub clear_the_next: bool,
+    /// With `clear_the_next`, the next obstacle is also looked for beside the
+    /// corridor, in the side-step's sweep (our addition): one off the track
+    /// that lies between the drone and the goal line in force, at its
+    /// height, met at its nearest point (false: only one whose face enters
+    /// the corridor ahead and meets the track, and a pole just beyond the
+    /// goal line of the one stepped round is flown into).
+    pub clear_the_next_beside: bool,
+    /// With `clear_the_next`, the next obstacle cleared on the side in force
+    /// keeps that side when its own escape begins, once the first is passed
+    /// (our addition; false: its side is chosen afresh from where the drone
+    /// then is, often back across toward the gap it was cleared from).
+    pub next_keeps_side: bool,
     /// The emergency repulsion pushes to the middle, not into the other
     /// side (our addition): the summed repulsion of the views not threaded
     /// is no faster than stops the drone half-way between what it pushes
@@ -350,6 +362,8 @@ impl Default for EscapeParams {
             passage_clearance_m: 0.4,
             round_toward_road: true,
             clear_the_next: true,
+            clear_the_next_beside: true,
+            next_keeps_side: true,
             repulsion_to_the_middle: false,
         }
     }
@@ -568,6 +582,10 @@ pub struct EscapeLaw {
     /// The world direction the last step braked along for a face in the
     /// drone's path (`brake_in_path`), if it did.
     path_brake_dir: Option<DVec3>,
+    /// The next obstacle a side-step in force cleared too (`clear_the_next`):
+    /// its member ids, the side and when last so, s. Its own escape keeps
+    /// that side once the first is passed.
+    next_side: Option<(Vec<u64>, Side, f64)>,
 }
 
 impl EscapeLaw {
@@ -579,6 +597,7 @@ impl EscapeLaw {
             waiting: Vec::new(),
             urgency: 1.0,
             path_brake_dir: None,
+            next_side: None,
         }
     }
 
@@ -809,6 +828,7 @@ impl Law for EscapeLaw {
         self.waiting.clear();
         self.urgency = 1.0;
         self.path_brake_dir = None;
+        self.next_side = None;
     }
 
     fn follows_track(&self) -> bool {
@@ -980,6 +1000,17 @@ impl Law for EscapeLaw {
             let mut choice = choose_side_seen(&edges, &seen_edges, pos.z, lim, p.goal_margin_m);
             if p.round_toward_road {
                 if let Some(o) = toward_road(s, &edges, pos, vel, &frame, &road) {
+                    choice = SideChoice {
+                        best: Some(o),
+                        unknown_lower_bound_s: f64::INFINITY,
+                    };
+                }
+            }
+            // The next one a side-step cleared too keeps that side.
+            if let Some((_, side, _)) = self.next_side.as_ref().filter(|(m, _, t)| {
+                p.next_keeps_side && overlaps(m, &s.view.members) && below(t_now - t, p.forget_after_s)
+            }) {
+                if let Some(o) = side_option(&edges, *side, pos.z, lim, p.goal_margin_m) {
                     choice = SideChoice {
                         best: Some(o),
                         unknown_lower_bound_s: f64::INFINITY,
@@ -1184,21 +1215,22 @@ impl Law for EscapeLaw {
                     due_behind
                         .iter()
                         .copied()
-                        .filter(|&i| next.is_none_or(|(j, _)| j != i)),
+                        .filter(|&i| next.is_none_or(|n| n.index != i)),
                 );
             }
             match next {
-                Some((j, need_m)) => {
-                    act.next_members.clone_from(&seen[j].view.members);
-                    let b = &seen[j];
+                Some(n) => {
+                    act.next_members.clone_from(&seen[n.index].view.members);
+                    self.next_side = Some((act.next_members.clone(), side, input.t_s));
+                    let b = &seen[n.index];
                     let step_b = head_on_step(
                         &p,
                         lim,
                         &HeadOnState {
                             side,
-                            remaining_m: need_m,
+                            remaining_m: n.need_m,
                             side_speed_mps: vel.dot(dir),
-                            face_m: b.view.a_m,
+                            face_m: n.face_m,
                             closing_mps: b.closing_par_mps,
                         },
                         decel,

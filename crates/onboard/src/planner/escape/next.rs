@@ -10,6 +10,12 @@
 //! then the goal line is moved out to beyond the second one's far edge on
 //! that side, with the second one's own face to time it by. Otherwise it is
 //! left for later, as before (it may be gone round the other way).
+//!
+//! With `clear_the_next_beside`, one beside the corridor is looked at too
+//! where the side-step sweeps ([`in_sweep`]: between the drone and the goal
+//! line in force, at the drone's height), met at its nearest point; with
+//! `next_keeps_side`, the one taken keeps the side in force in its own
+//! escape once the first is passed (`EscapeLaw::next_side`).
 
 use super::side::{choose_side, edge_of, fastest_side_speed, is_horizontal, side_option};
 use super::timing::side_step_time_s;
@@ -32,29 +38,61 @@ pub(super) struct InForce<'a> {
     pub next_members: &'a [u64],
 }
 
-/// The next obstacle on the way past: its index in `seen` and how far toward
-/// the side in force its goal line lies from the drone, m; `None` when none
-/// is in the way or each can be left for later.
-pub(super) fn next_on_side(
-    act: &InForce<'_>,
-    seen: &[Seen<'_>],
-    j: &Judge<'_>,
-) -> Option<(usize, f64)> {
+/// The next obstacle on the way past, as [`next_on_side`] finds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Next {
+    /// Its index in `seen`.
+    pub index: usize,
+    /// How far toward the side in force its goal line lies from the drone, m.
+    pub need_m: f64,
+    /// Distance along the travel axis from the drone to its near face, m:
+    /// the face in the corridor, or for one beside the corridor in the
+    /// side-step's sweep, its nearest point.
+    pub face_m: f64,
+}
+
+/// Whether the view `b`, beside the corridor, lies in the sweep of the
+/// side-step in force: ahead, at the drone's height within `reach_m`, and
+/// toward the side in force nearer than the goal line plus `reach_m` (the
+/// drone's sphere there) without lying wholly on the other side.
+fn in_sweep(b: &Seen<'_>, act: &InForce<'_>, other: Side, reach_m: f64) -> bool {
+    let e = &b.view.edges;
+    let (Some(near), Some(far)) = (edge_of(e, other), edge_of(e, act.side)) else {
+        return false;
+    };
+    let at_height = e.over.offset_m > -reach_m && e.under.offset_m > -reach_m;
+    b.rel_m.x > 0.0
+        && at_height
+        && -near.offset_m < act.remaining_m + reach_m
+        && far.offset_m > -reach_m
+}
+
+/// The next obstacle on the way past; `None` when none is in the way or
+/// each can be left for later.
+pub(super) fn next_on_side(act: &InForce<'_>, seen: &[Seen<'_>], j: &Judge<'_>) -> Option<Next> {
     let other = match act.side {
         Side::Left => Side::Right,
         Side::Right => Side::Left,
         _ => return None,
     };
-    let mut best: Option<(usize, f64, f64)> = None;
+    let mut best: Option<(Next, f64)> = None;
     for (i, b) in seen.iter().enumerate() {
-        if overlaps(&b.view.members, act.members)
-            || b.moving
-            || !b.ahead_in_corridor()
-            || !positive(b.closing_par_mps)
-        {
+        if overlaps(&b.view.members, act.members) || b.moving || !positive(b.closing_par_mps) {
             continue;
         }
-        let t_b = b.time_to_reach_s(j.lim.radius_m);
+        // In the corridor, or beside it where the side-step sweeps
+        // (`sweep_beside`): met at its nearest point.
+        let swept = !b.ahead_in_corridor()
+            && j.p.clear_the_next_beside
+            && in_sweep(b, act, other, j.reach_m);
+        let face_m = if b.ahead_in_corridor() {
+            b.view.a_m
+        } else if swept {
+            b.rel_m.x
+        } else {
+            continue;
+        };
+        let t_b = (face_m - j.lim.radius_m).max(0.0) / b.closing_par_mps;
         if !t_b.is_finite() || t_b <= act.t_reach_s {
             continue;
         }
@@ -80,7 +118,7 @@ pub(super) fn next_on_side(
         let kept = !act.next_members.is_empty() && overlaps(&b.view.members, act.next_members);
         if !kept {
             if t_b > on_side.time_s + j.p.activation_margin_s
-                || !on_track(b.view, j.obstacles, j.track, j.z_m, j.reach_m)
+                || !(swept || on_track(b.view, j.obstacles, j.track, j.z_m, j.reach_m))
             {
                 continue;
             }
@@ -96,9 +134,16 @@ pub(super) fn next_on_side(
                 }
             }
         }
-        if best.is_none_or(|(_, _, t)| t_b < t) {
-            best = Some((i, need_m, t_b));
+        if best.is_none_or(|(_, t)| t_b < t) {
+            best = Some((
+                Next {
+                    index: i,
+                    need_m,
+                    face_m,
+                },
+                t_b,
+            ));
         }
     }
-    best.map(|(i, need_m, _)| (i, need_m))
+    best.map(|(n, _)| n)
 }
