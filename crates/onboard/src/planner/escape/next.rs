@@ -52,9 +52,12 @@ pub(super) struct Next {
 }
 
 /// Whether the view `b`, beside the corridor, lies in the sweep of the
-/// side-step in force: ahead, at the drone's height within `reach_m`, and
-/// toward the side in force nearer than the goal line plus `reach_m` (the
-/// drone's sphere there) without lying wholly on the other side.
+/// side-step in force: ahead, at the drone's height within `reach_m`, its
+/// near edge (the far edge on the other side) known and toward the side in
+/// force nearer than the goal line plus `reach_m` (the drone's sphere
+/// there), without lying wholly on the other side. One whose extent toward
+/// the other side is unknown (cut by the range or the field of view) is not
+/// placed by it.
 fn in_sweep(b: &Seen<'_>, act: &InForce<'_>, other: Side, reach_m: f64) -> bool {
     let e = &b.view.edges;
     let (Some(near), Some(far)) = (edge_of(e, other), edge_of(e, act.side)) else {
@@ -63,6 +66,7 @@ fn in_sweep(b: &Seen<'_>, act: &InForce<'_>, other: Side, reach_m: f64) -> bool 
     let at_height = e.over.offset_m > -reach_m && e.under.offset_m > -reach_m;
     b.rel_m.x > 0.0
         && at_height
+        && near.offset_m.is_finite()
         && -near.offset_m < act.remaining_m + reach_m
         && far.offset_m > -reach_m
 }
