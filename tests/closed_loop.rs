@@ -802,6 +802,25 @@ fn with_the_next_pole_left_until_the_first_is_passed_it_is_hit() {
     );
 }
 
+/// A block at the end of the road climbed head-on when the GME turns right
+/// 7.9 m before it (`streets` seed 0 at 20 m/s): the escape is kept while
+/// the drone cannot stop short of the face at its speed toward it
+/// (`escape_kept_while_closing`), the climb is finished and it completes.
+#[test]
+fn a_climb_over_the_block_at_the_road_s_end_is_kept_while_the_drone_closes_on_it() {
+    assert_escape_completes("tests/block-at-the-road-end-climbed-20mps.toml", 0.3);
+}
+
+/// The same with only the travel axis counted: it turns with the road, the
+/// escape is over below the top, and the drone hits the block's top edge.
+#[test]
+fn with_only_the_travel_axis_counted_the_climb_is_given_up_and_the_block_is_hit() {
+    assert_hit_with_setting(
+        "tests/block-at-the-road-end-climbed-20mps.toml",
+        "escape_kept_while_closing = false",
+    );
+}
+
 /// A pole beside the road 2 m beyond the goal line of the side-step round a
 /// pole on it (`forest` seed 70 at 20 m/s): looked for in the side-step's
 /// sweep (`clear_the_next_beside`), it is planned for and both are passed.

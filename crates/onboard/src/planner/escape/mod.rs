@@ -255,6 +255,14 @@ pub struct EscapeParams {
     /// (our addition; false: its side is chosen afresh from where the drone
     /// then is, often back across toward the gap it was cleared from).
     pub next_keeps_side: bool,
+    /// A climb over a view that the road turned away from is kept while
+    /// the drone, at its closing speed toward the view's nearest point,
+    /// could not stop short of it (our addition, with `follow_track`; false:
+    /// only the distance and the closing speed along the travel axis count,
+    /// which turns with the road through a corner while the drone still
+    /// flies on toward the face, and a climb over a block at the end of a
+    /// road is given up below its top).
+    pub escape_kept_while_closing: bool,
     /// The emergency repulsion pushes to the middle, not into the other
     /// side (our addition): the summed repulsion of the views not threaded
     /// is no faster than stops the drone half-way between what it pushes
@@ -364,6 +372,7 @@ impl Default for EscapeParams {
             clear_the_next: true,
             clear_the_next_beside: true,
             next_keeps_side: true,
+            escape_kept_while_closing: true,
             repulsion_to_the_middle: false,
         }
     }
@@ -928,6 +937,17 @@ impl Law for EscapeLaw {
             }
             can_thread(&pass, vel, &frame, t_face, lim, &p).then(|| pass.middle_m())
         };
+        // A climb is not given up short of the face it climbs over, closing
+        // on it at the speed toward it (`escape_kept_while_closing`): through
+        // a turn the travel axis turns with the road while the drone still
+        // flies on toward the face, and below its top it cannot turn away.
+        let climbing = self.active.as_ref().is_some_and(|a| a.side == Side::Over);
+        let within_stop_toward = |s: &Seen<'_>| {
+            let c = s.closing_mps.max(0.0);
+            p.escape_kept_while_closing
+                && climbing
+                && s.clear_m <= c * p.brake_lag_s + c * c / (2.0 * decel.max(1e-3)) + d0
+        };
         // An escape for a view that the road turned away from (it no longer meets
         // the track ahead, and it is not within the stopping distance) is over.
         if let Some(i) = active_idx {
@@ -935,6 +955,7 @@ impl Law for EscapeLaw {
             if p.follow_track
                 && s.ahead_in_corridor()
                 && !within_stop(s)
+                && !within_stop_toward(s)
                 && !on_track(s.view, &obstacles, &rel.track_ahead, pos.z, reach)
             {
                 self.active = None;
@@ -1008,7 +1029,9 @@ impl Law for EscapeLaw {
             }
             // The next one a side-step cleared too keeps that side.
             if let Some((_, side, _)) = self.next_side.as_ref().filter(|(m, _, t)| {
-                p.next_keeps_side && overlaps(m, &s.view.members) && below(t_now - t, p.forget_after_s)
+                p.next_keeps_side
+                    && overlaps(m, &s.view.members)
+                    && below(t_now - t, p.forget_after_s)
             }) {
                 if let Some(o) = side_option(&edges, *side, pos.z, lim, p.goal_margin_m) {
                     choice = SideChoice {
