@@ -80,6 +80,17 @@ pub(crate) fn unit_of(key: &str) -> &'static str {
         .map_or("", |(_, unit)| unit)
 }
 
+/// `x` as a message shows it: plainly where that is short, else in
+/// scientific notation (`1e308`, `1e-9`), never hundreds of digits.
+pub(crate) fn shown_number(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || (1e-4..1e9).contains(&a) || !a.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 impl Bound {
     /// `None` when `x` is acceptable, else what it must be; `unit` (e.g. " m")
     /// follows the limits in the message.
@@ -96,15 +107,18 @@ impl Bound {
         if ok {
             return None;
         }
+        let shown = shown_number(x);
         let (lo_ok, hi_txt) = match self {
             Bound::Any => return None,
-            Bound::Probability => return Some(format!("must be a probability in [0, 1], got {x}")),
+            Bound::Probability => {
+                return Some(format!("must be a probability in [0, 1], got {shown}"))
+            }
             Bound::PositiveMax(hi) => (x > 0.0, hi),
             Bound::NonNegativeMax(hi) => (x >= 0.0, hi),
             Bound::Closed(lo, hi) | Bound::OpenClosed(lo, hi) | Bound::Open(lo, hi) => {
                 // below a positive lower limit and not positive at all: say so plainly
                 if lo > 0.0 && x <= 0.0 {
-                    return Some(format!("must be positive, got {x}"));
+                    return Some(format!("must be positive, got {shown}"));
                 }
                 let (l, r) = match self {
                     Bound::Closed(..) => ('[', ']'),
@@ -112,18 +126,18 @@ impl Bound {
                     _ => ('(', ')'),
                 };
                 return Some(format!(
-                    "must be in {l}{lo}, {hi}{r}, got {x}{unit} (the bounds of every key: {BOUNDS_DOC})"
+                    "must be in {l}{lo}, {hi}{r}, got {shown}{unit} (the bounds of every key: {BOUNDS_DOC})"
                 ));
             }
         };
         Some(if !lo_ok {
             match self {
-                Bound::PositiveMax(_) => format!("must be positive, got {x}"),
-                _ => format!("must be zero or positive, got {x}"),
+                Bound::PositiveMax(_) => format!("must be positive, got {shown}"),
+                _ => format!("must be zero or positive, got {shown}"),
             }
         } else {
             format!(
-                "must be at most {hi_txt}{unit}, got {x} (the bounds of every key: {BOUNDS_DOC})"
+                "must be at most {hi_txt}{unit}, got {shown} (the bounds of every key: {BOUNDS_DOC})"
             )
         })
     }

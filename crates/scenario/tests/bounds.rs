@@ -49,7 +49,7 @@ fn azimuth_step_of_1e_minus_9_is_refused_not_an_abort() {
         &with("[sensor]\nazimuth_step_deg = 1e-9\n"),
         5,
         "sensor.azimuth_step_deg",
-        &["must be in [0.1, 360], got 0.000000001 deg"],
+        &["must be in [0.1, 360], got 1e-9 deg"],
     );
 }
 
@@ -119,7 +119,7 @@ fn wind_mean_of_1e308_is_refused_not_reported_completed() {
         &with("[wind]\nmean_mps = [1e308, 0, 0]\n"),
         5,
         "wind.mean_mps[0]",
-        &["must be in [-40, 40]", "m/s"],
+        &["must be in [-40, 40], got 1e308 m/s"],
     );
     // each component within the limit, the speed not
     refused_at(
@@ -148,7 +148,7 @@ fn obstacle_velocity_of_minus_1e307_is_refused_not_a_figure_hang() {
         &with(o),
         8,
         "obstacle[0].velocity_mps[0]",
-        &["must be in [-100, 100]"],
+        &["must be in [-100, 100], got -1e307"],
     );
 }
 
