@@ -85,7 +85,7 @@ pub(super) fn next_on_side(act: &InForce<'_>, seen: &[Seen<'_>], j: &Judge<'_>) 
             continue;
         }
         // In the corridor, or beside it where the side-step sweeps
-        // (`sweep_beside`): met at its nearest point.
+        // (`clear_the_next_beside`): met at its nearest point.
         let swept = !b.ahead_in_corridor()
             && j.p.clear_the_next_beside
             && in_sweep(b, act, other, j.reach_m);
