@@ -14,7 +14,7 @@
 use escapefield_eval::metrics::{GME_LOST_AFTER_CLIMB_S, GME_LOST_DISTANCE_M};
 use escapefield_eval::{Metrics, ObstacleMetrics, PassSide};
 use escapefield_onboard::planner::apf::ApfParams;
-use escapefield_onboard::planner::PlannerKind;
+use escapefield_onboard::planner::{PlannerKind, CLIMB_DONE_WITHIN_M};
 use escapefield_scenario::{GmeSpeed, MotionCfg, Scenario};
 use escapefield_world::obstacles::World;
 use glam::DVec3;
@@ -43,7 +43,8 @@ pub struct RunFacts<'a> {
     /// When the first head-on side-step started (see [`SideStepStart`]).
     pub side_step_start: Option<SideStepStart>,
     /// How far the drone was from the follow point when its climb ended
-    /// (it first came within 0.5 m of its minimum altitude), m.
+    /// (it first came within [`CLIMB_DONE_WITHIN_M`] of its minimum
+    /// altitude), m.
     pub climb_gap_m: Option<f64>,
 }
 
@@ -106,7 +107,7 @@ impl<'a> RunFacts<'a> {
                 .log
                 .rows
                 .iter()
-                .find(|row| row.pos_m.z >= s.drone.min_altitude_m - 0.5)
+                .find(|row| row.pos_m.z >= s.drone.min_altitude_m - CLIMB_DONE_WITHIN_M)
                 .map(|row| (row.follow_m - row.pos_m).length()),
         }
     }

@@ -913,10 +913,9 @@ impl Law for EscapeLaw {
         // Within the distance the drone needs to stop (and d0), a view ahead in
         // the corridor is in the way whatever the road does.
         // How far the drone goes along the axis before it can stop, m.
-        let committed_m = |s: &Seen<'_>| {
-            s.closing_par_mps * p.brake_lag_s
-                + s.closing_par_mps * s.closing_par_mps / (2.0 * decel.max(1e-3))
-        };
+        // How far the drone goes closing at `c` m/s before it can stop, m.
+        let stop_run_m = |c: f64| c * p.brake_lag_s + c * c / (2.0 * decel.max(1e-3));
+        let committed_m = |s: &Seen<'_>| stop_run_m(s.closing_par_mps);
         let within_stop = |s: &Seen<'_>| s.view.a_m - r <= committed_m(s) + d0;
         // The last resort: no stop short of it and no way round it in time,
         // but a passage through it: the middle of that passage (left offset, m).
@@ -943,10 +942,9 @@ impl Law for EscapeLaw {
         // flies on toward the face, and below its top it cannot turn away.
         let climbing = self.active.as_ref().is_some_and(|a| a.side == Side::Over);
         let within_stop_toward = |s: &Seen<'_>| {
-            let c = s.closing_mps.max(0.0);
             p.escape_kept_while_closing
                 && climbing
-                && s.clear_m <= c * p.brake_lag_s + c * c / (2.0 * decel.max(1e-3)) + d0
+                && s.clear_m <= stop_run_m(s.closing_mps.max(0.0)) + d0
         };
         // An escape for a view that the road turned away from (it no longer meets
         // the track ahead, and it is not within the stopping distance) is over.
@@ -1244,7 +1242,12 @@ impl Law for EscapeLaw {
             match next {
                 Some(n) => {
                     act.next_members.clone_from(&seen[n.index].view.members);
-                    self.next_side = Some((act.next_members.clone(), side, input.t_s));
+                    match &mut self.next_side {
+                        Some((m, kept, t)) if *m == act.next_members => {
+                            (*kept, *t) = (side, input.t_s);
+                        }
+                        _ => self.next_side = Some((act.next_members.clone(), side, input.t_s)),
+                    }
                     let b = &seen[n.index];
                     let step_b = head_on_step(
                         &p,
